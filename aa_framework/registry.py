@@ -1,0 +1,184 @@
+"""Finding plugins: entry points of the group ``aa_framework``, through pluggy.
+
+Built-in plugins are entry points of this distribution, exactly as a third-party
+package's would be. ``AA_FRAMEWORK_PLUGINS=a,b`` loads only the named entry points
+(``AA_FRAMEWORK_PLUGINS=`` loads none). A plugin that fails to import is kept as a
+:class:`Broken` record that names it and its distribution; the others keep working.
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import Any
+
+import pluggy
+from pydantic import BaseModel, ValidationError
+
+from . import hookspecs
+from .errors import PluginError
+
+GROUP = "aa_framework"
+KINDS = ("anticipator", "planner", "executor", "domain", "runner")
+_HOOKS = {kind: f"register_{kind}s" for kind in KINDS}
+
+
+@dataclass(frozen=True)
+class Registration:
+    kind: str
+    name: str
+    cls: type
+    plugin: str  # the entry point (or module) that registered it
+    distribution: str
+    version: str
+
+    @property
+    def options_model(self) -> type[BaseModel] | None:
+        return getattr(self.cls, "Options", None)
+
+
+@dataclass(frozen=True)
+class Broken:
+    plugin: str
+    distribution: str
+    error: str
+
+    def message(self) -> str:
+        return f"plugin {self.plugin!r} (distribution {self.distribution}) failed to import: {self.error}"
+
+
+@dataclass
+class Registry:
+    entries: dict[str, dict[str, list[Registration]]] = field(
+        default_factory=lambda: {k: {} for k in KINDS}
+    )
+    broken: list[Broken] = field(default_factory=list)
+    pm: pluggy.PluginManager | None = None
+
+    def add(self, reg: Registration) -> None:
+        self.entries[reg.kind].setdefault(reg.name, []).append(reg)
+
+    def names(self, kind: str) -> list[str]:
+        return sorted(self.entries[kind])
+
+    def all(self) -> list[Registration]:
+        return [regs[0] for kind in KINDS for _, regs in sorted(self.entries[kind].items())]
+
+    def conflicts(self) -> list[list[Registration]]:
+        return [regs for kind in KINDS for regs in self.entries[kind].values() if len(regs) > 1]
+
+    def get(self, kind: str, name: str) -> Registration:
+        """The one registration of ``name``; a :class:`PluginError` that helps otherwise."""
+        regs = self.entries[kind].get(name)
+        if not regs:
+            known = self.names(kind)
+            close = difflib.get_close_matches(name, known, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            msg = f"unknown {kind} {name!r} (known: {', '.join(known) or 'none'}){hint}"
+            if self.broken:
+                msg += "; " + "; ".join(b.message() for b in self.broken)
+            raise PluginError(msg)
+        if len(regs) > 1:
+            who = " and ".join(f"plugin {r.plugin!r} ({r.distribution})" for r in regs)
+            raise PluginError(f"{kind} {name!r} is registered twice: by {who}")
+        return regs[0]
+
+    def build(self, kind: str, name: str, options: dict[str, Any] | None = None, where: str | None = None):
+        """Validate ``options`` into the plugin's ``Options`` and instantiate it."""
+        reg = self.get(kind, name)
+        model = reg.options_model
+        options = dict(options or {})
+        if model is None:
+            if options:
+                raise PluginError(
+                    f"{kind} {name!r} takes no options, got: {', '.join(sorted(options))}", where
+                )
+            return reg.cls()
+        return reg.cls(validate_options(reg, options, where))
+
+
+def validate_options(reg: Registration, options: dict[str, Any], where: str | None = None) -> BaseModel:
+    model = reg.options_model
+    assert model is not None
+    try:
+        return model.model_validate(options)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"])
+        if err["type"] == "extra_forbidden":
+            known = ", ".join(model.model_fields)
+            text = f"unknown option {loc!r} for {reg.kind} {reg.name!r} (known: {known})"
+        else:
+            text = f"{reg.kind} {reg.name!r} option {loc!r}: {err['msg']}"
+        more = len(exc.errors()) - 1
+        if more:
+            text += f" (and {more} more)"
+        raise PluginError(text, where) from None
+
+
+_cache: Registry | None = None
+
+
+def registry(refresh: bool = False) -> Registry:
+    """The registry of every installed plugin, loaded once per process."""
+    global _cache
+    if _cache is None or refresh:
+        _cache = load()
+    return _cache
+
+
+def _pinned() -> set[str] | None:
+    value = os.environ.get("AA_FRAMEWORK_PLUGINS")
+    if value is None:
+        return None
+    return {p.strip() for p in value.split(",") if p.strip()}
+
+
+def load(extra_modules: list[Any] | None = None) -> Registry:
+    """Load every entry point of the group (and ``extra_modules``) and ask them to register."""
+    pm = pluggy.PluginManager(GROUP)
+    pm.add_hookspecs(hookspecs)
+    reg = Registry(pm=pm)
+    pinned = _pinned()
+    sources: dict[str, tuple[str, str, str]] = {}  # pluggy name -> (plugin, dist, version)
+
+    for ep in sorted(metadata.entry_points(group=GROUP), key=lambda e: e.name):
+        if pinned is not None and ep.name not in pinned:
+            continue
+        dist = ep.dist.name if ep.dist else "unknown"
+        version = ep.dist.version if ep.dist else "unknown"
+        try:
+            module = ep.load()
+        except Exception as exc:  # a broken plugin must not take the others down
+            reg.broken.append(Broken(ep.name, dist, f"{type(exc).__name__}: {exc}"))
+            continue
+        if pm.is_registered(module):
+            continue
+        pm.register(module, name=ep.name)
+        sources[ep.name] = (ep.name, dist, version)
+
+    for module in extra_modules or []:
+        name = getattr(module, "__name__", repr(module))
+        pm.register(module, name=name)
+        sources[name] = (name, "(in process)", "")
+
+    try:
+        pm.check_pending()
+    except pluggy.PluginValidationError as exc:
+        raise PluginError(f"plugin {exc.plugin_name!r} implements an unknown hook: {exc}") from None
+
+    for kind, hook_name in _HOOKS.items():
+        hook = getattr(pm.hook, hook_name)
+        for impl in hook.get_hookimpls():
+            plugin, dist, version = sources.get(impl.plugin_name, (impl.plugin_name, "unknown", ""))
+
+            def register(name: str, cls: type, _kind=kind, _p=plugin, _d=dist, _v=version) -> None:
+                reg.add(Registration(_kind, name, cls, _p, _d, _v))
+
+            try:
+                impl.function(register=register)
+            except Exception as exc:
+                reg.broken.append(Broken(plugin, dist, f"{hook_name} raised {type(exc).__name__}: {exc}"))
+    return reg

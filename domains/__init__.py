@@ -1,0 +1,1 @@
+"""Data of the built-in domains, installed as the package ``aa_domains``."""

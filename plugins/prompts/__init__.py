@@ -1,0 +1,1 @@
+"""Prompt templates of the llm anticipator (package data)."""
