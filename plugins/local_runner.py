@@ -1,0 +1,86 @@
+"""The ``local`` runner: trials in parallel on this machine's processes.
+
+``experiment: {workers: 4}`` (or ``runner: {plugin: local, workers: 4}``) runs four
+trials at once. Results come back as trials finish, not in submission order, so the
+pipeline appends each to ``results.jsonl`` at once. Each worker process builds a
+config's plugins once and reuses them for the trials it gets.
+
+Workers start with ``forkserver`` (``spawn`` where that does not exist): forking a
+process that runs threads (planner watchdogs, llama.cpp, HTTP clients) is not safe.
+Ctrl-C in the parent cancels the trials not started yet and stops the running ones; a
+rerun in the same folder redoes only those.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import signal
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any, Callable, Iterable, Iterator, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from aa_framework import hookimpl
+from aa_framework.runners import lost_record
+
+
+def _ignore_sigint() -> None:
+    # Ctrl-C goes to the whole process group: the parent alone decides what stops.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _default_method() -> str:
+    return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+
+
+class LocalRunner:
+    class Options(BaseModel):
+        model_config = ConfigDict(extra="forbid")
+        workers: int = Field(1, ge=1, description="Trials run at once (processes).")
+        start_method: Literal["forkserver", "spawn", "fork"] | None = Field(
+            None, description="How worker processes start (default: forkserver, else spawn)."
+        )
+
+    def __init__(self, options: Options | None = None):
+        self.options = options or self.Options()
+
+    def map(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> Iterator[Any]:
+        """``fn(item)`` for every item, yielded as each finishes (any order)."""
+        items = list(items)
+        if not items:
+            return
+        if self.options.workers <= 1:
+            for item in items:
+                yield fn(item)
+            return
+        ctx = multiprocessing.get_context(self.options.start_method or _default_method())
+        pool = ProcessPoolExecutor(
+            max_workers=min(self.options.workers, len(items)), mp_context=ctx, initializer=_ignore_sigint
+        )
+        pending: set[Future] = set()
+        try:
+            futures = {pool.submit(fn, item): item for item in items}
+            pending = set(futures)
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    try:
+                        result = fut.result()
+                    except Exception as exc:  # the worker process died (crash, out of memory)
+                        result = lost_record(futures[fut], exc)
+                    yield result
+        finally:
+            # normal end: nothing pending. Ctrl-C, a consumer that stops early or a
+            # worker that died: drop what has not started, stop what is running.
+            for fut in pending:
+                fut.cancel()
+            if pending:
+                for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                    if proc.is_alive():
+                        proc.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+@hookimpl
+def register_runners(register):
+    register("local", LocalRunner)
