@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .errors import BadInput
 from .yamlio import load_yaml, where
@@ -139,6 +139,20 @@ class Config(Section):
     output: str = Field("runs/default", description="Results folder (relative to the config file).")
     experiment: ExperimentSection | None = None
 
+    @field_validator("domain", mode="before")
+    @classmethod
+    def _domain_form(cls, value: Any) -> Any:
+        if isinstance(value, dict):
+            model = PluginSection if "plugin" in value else DomainFiles
+            try:
+                return model.model_validate(value)
+            except ValidationError as exc:
+                err = exc.errors()[0]
+                loc = ".".join(map(str, err["loc"]))
+                text = f"unknown key {loc!r}" if err["type"] == "extra_forbidden" else err["msg"]
+                raise ValueError(text.removeprefix("Value error, ")) from None
+        return value
+
     # set by load_config, not by YAML
     source: str | None = Field(None, exclude=True, description="The config file (set by the loader).")
 
@@ -221,7 +235,7 @@ def config_error(exc: ValidationError, source: str | None) -> BadInput:
     elif err["type"] == "missing":
         msg = f"missing key {dotted!r}"
     else:
-        msg = f"{dotted}: {err['msg']}"
+        msg = f"{dotted}: {err['msg'].removeprefix('Value error, ')}"
         if "input" in err and not isinstance(err["input"], (dict, list)):
             msg += f" (got {err['input']!r})"
     more = len({e['loc'][0] for e in errors if e['loc']}) - 1

@@ -78,7 +78,8 @@ class Registry:
             hint = f"; did you mean {close[0]!r}?" if close else ""
             msg = f"unknown {kind} {name!r} (known: {', '.join(known) or 'none'}){hint}"
             if self.broken:
-                msg += "; " + "; ".join(b.message() for b in self.broken)
+                names = ", ".join(f"{b.plugin!r} ({b.distribution})" for b in self.broken)
+                msg += f"; plugins that failed to import: {names} (`aa plugins` says why)"
             raise PluginError(msg)
         if len(regs) > 1:
             who = " and ".join(f"plugin {r.plugin!r} ({r.distribution})" for r in regs)

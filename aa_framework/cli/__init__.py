@@ -1,0 +1,86 @@
+"""The ``aa`` command. Each subcommand lives in a module of its own in this package."""
+
+from __future__ import annotations
+
+import os
+import sys
+import traceback
+
+import click
+
+from ..errors import AAError
+
+
+class Context:
+    def __init__(self, debug: bool):
+        self.debug = debug
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+@click.option("--debug", is_flag=True, help="Show tracebacks instead of one-line errors.")
+@click.version_option(package_name="aa-framework", prog_name="aa")
+@click.pass_context
+def cli(ctx: click.Context, debug: bool) -> None:
+    """Anticipate & Act: anticipate upcoming household tasks with a language model, plan
+    them jointly with a classical planner, and execute the plan in simulation.
+
+    \b
+    Start with:
+      aa run configs/default.yaml      run the offline default episode
+      aa plugins                       what is installed
+      aa validate CONFIG               check a config before a long run
+
+    Exit status: 0 done, 1 the run failed, 2 bad input.
+    """
+    ctx.obj = Context(debug)
+
+
+def _register_commands() -> None:
+    from . import plan, plugins, report, run, schema, validate
+
+    for module in (run, validate, plugins, plan, schema, report):
+        cli.add_command(module.command)
+
+
+_register_commands()
+
+
+def _error(message: str) -> None:
+    for line in str(message).strip().splitlines() or [""]:
+        click.echo(f"error: {line}", err=True)
+        break
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point of the ``aa`` script: one-line errors, DESIGN.md's exit statuses."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not [a for a in args if a != "--debug"]:
+        args.append("--help")
+    debug = "--debug" in args or bool(os.environ.get("AA_DEBUG"))
+    try:
+        code = cli.main(args=args, prog_name="aa", standalone_mode=False)
+    except AAError as exc:
+        if debug:
+            traceback.print_exc()
+        _error(str(exc))
+        sys.exit(exc.exit_code)
+    except click.UsageError as exc:
+        _error(exc.format_message() if hasattr(exc, "format_message") else str(exc))
+        sys.exit(2)
+    except click.ClickException as exc:
+        _error(exc.format_message())
+        sys.exit(exc.exit_code)
+    except click.exceptions.Abort:
+        _error("aborted")
+        sys.exit(1)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    except KeyboardInterrupt:
+        _error("interrupted")
+        sys.exit(130)
+    except Exception as exc:  # a bug: say what, and how to see more
+        if debug:
+            traceback.print_exc()
+        _error(f"{type(exc).__name__}: {exc} (run with --debug for the traceback)")
+        sys.exit(1)
+    sys.exit(code if isinstance(code, int) else 0)

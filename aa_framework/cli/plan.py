@@ -1,0 +1,48 @@
+"""``aa plan``: plan any PDDL pair, validate the plan, print it with its cost."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from ..errors import RunError
+
+
+@click.command("plan")
+@click.argument("domain", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("problem", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--planner", "planner", default="fast-downward", show_default=True, help="A registered planner.")
+@click.option("--config", "config", default=None,
+              help="The planner's configuration, e.g. seq-sat-lama-2011, lama-first, seq-opt-lmcut.")
+@click.option("--time-limit", type=float, default=30.0, show_default=True, help="Seconds, enforced from outside.")
+@click.option("--json", "as_json", is_flag=True, help='Print {"status", "cost", "steps"} as JSON.')
+def command(domain: Path, problem: Path, planner: str, config: str | None, time_limit: float, as_json: bool) -> None:
+    """Plan DOMAIN.pddl + PROBLEM.pddl with a planner plugin. The plan is validated against
+    the problem and its cost recomputed from the domain, independently of the engine.
+
+    Exit status 0 when a plan was found, 1 when the planner found none (unsolvable,
+    timeout, engine error), 2 for bad input (missing or malformed files)."""
+    from ..planning import plan_files
+
+    result = plan_files(domain, problem, planner, config, time_limit)
+    if as_json:
+        click.echo(json.dumps({
+            "status": result.status.value,
+            "cost": result.cost,
+            "steps": [str(s) for s in result.steps],
+            "length": result.length,
+            "planning_time": round(result.planning_time, 3),
+            "engine": result.engine,
+            "configuration": result.configuration,
+            **({"message": result.message} if result.message else {}),
+        }, indent=2))
+    else:
+        for s in result.steps:
+            click.echo(f"{str(s)}  ; {s.cost:g}")
+        if result.solved:
+            click.echo(f"; {result.status.value}: {result.length} steps, cost {result.cost:g}, "
+                       f"{result.planning_time:.2f} s ({result.engine} {result.configuration or ''})".rstrip())
+    if not result.solved:
+        raise RunError(f"{result.engine or planner}: {result.status.value}" + (f": {result.message}" if result.message else ""))

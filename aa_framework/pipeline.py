@@ -1,0 +1,230 @@
+"""``aa run``: a config becomes trials, trials become records, records become a summary.
+
+A plain config is one trial: today's episode, anticipating, and (with ``compare:
+[myopic]``) the same episode again without anticipation. An ``experiment:`` section
+sweeps config keys over paired repetitions: for a given repetition every cell sees
+the same scene, routine, history and seeds, so cells can be compared trial by trial.
+
+Trials run through a runner plugin (``local`` processes by default, ``ray`` for a
+cluster). Each finished trial is appended to ``results.jsonl`` at once, so a killed run
+loses nothing and a rerun in the same folder picks up where it stopped.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import time
+import traceback
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+from . import __version__
+from .config import Config, ExperimentSection, set_key, validate_config
+from .errors import AAError, BadInput, RunError
+from .results import ResultStore, git_commit
+from .setup import Setup, build
+
+
+@dataclass
+class Trial:
+    """One unit of work: a fully resolved config (as data) and where it sits in the sweep."""
+
+    key: str
+    kind: str
+    config: dict[str, Any]
+    source: str | None
+    cell: dict[str, Any] = field(default_factory=dict)
+    repetition: int = 0
+    seed: int = 0
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def _cells(sweep: dict[str, list[Any]]) -> list[dict[str, Any]]:
+    if not sweep:
+        return [{}]
+    keys = list(sweep)
+    return [dict(zip(keys, values)) for values in itertools.product(*(sweep[k] for k in keys))]
+
+
+def expand(cfg: Config) -> list[Trial]:
+    """Every trial a config asks for, in a stable order (repetition-major: early results
+    cover every cell)."""
+    exp = cfg.experiment or ExperimentSection()
+    base = cfg.model_dump(mode="json", exclude={"source"})
+    base.pop("experiment", None)
+    trials = []
+    for rep in range(exp.repetitions):
+        for cell in _cells(exp.sweep):
+            data = json.loads(json.dumps(base))
+            for dotted, value in cell.items():
+                set_key(data, dotted.split("."), value)
+            # paired repetitions: every cell of repetition `rep` shares these seeds
+            data["seed"] = cfg.seed + rep
+            if isinstance(data.get("routine"), dict):
+                data["routine"]["seed"] = data["routine"].get("seed", 1) + rep
+            data["history"]["seed"] = data["history"].get("seed", 1) + rep
+            try:
+                trial_cfg = validate_config(data, cfg.source)
+            except BadInput as exc:
+                raise BadInput(f"experiment cell {cell}: {exc.message}", exc.where) from None
+            key = f"{exp.kind}:{trial_cfg.digest()}:{rep}"
+            trials.append(
+                Trial(key, exp.kind, trial_cfg.model_dump(mode="json", exclude={"source"}), cfg.source, cell, rep, cfg.seed + rep)
+            )
+    return trials
+
+
+# --------------------------------------------------------------------------- trials
+
+_SETUPS: dict[str, Setup] = {}
+
+
+def setup_for(trial: Trial | dict) -> Setup:
+    """The Setup of a trial's config, built once per process and reused."""
+    t = trial if isinstance(trial, Trial) else Trial(**trial)
+    cfg = validate_config(t.config, t.source)
+    key = cfg.digest()
+    if key not in _SETUPS:
+        _SETUPS[key] = build(cfg)
+    return _SETUPS[key]
+
+
+def episode_trial(trial: Trial, progress: Callable | None = None) -> dict[str, Any]:
+    """Today's episode, anticipating, and myopic too with ``compare: [myopic]``."""
+    from .episode import run_episode
+
+    setup = setup_for(trial)
+    cfg = setup.config
+    spec = cfg.routine_spec()
+    routine = list(spec.tasks) if spec.tasks else setup.domain.routine(spec.activities, spec.seed, spec.generator)
+    history = setup.domain.history(cfg.history.days, cfg.history.seed, cfg.history.activities)
+    out: dict[str, Any] = {"routine": routine, "history": history}
+    anticipating = cfg.anticipator.horizon > 0
+    out["anticipating" if anticipating else "myopic"] = run_episode(
+        setup, routine, history, anticipate=anticipating, seed=trial.seed,
+        interruptions=cfg.interruptions, progress=progress,
+    )
+    if "myopic" in cfg.compare and anticipating:
+        out["myopic"] = run_episode(
+            setup, routine, history, anticipate=False, seed=trial.seed,
+            interruptions=cfg.interruptions, progress=progress,
+        )
+    if "anticipating" in out and "myopic" in out:
+        a, m = out["anticipating"], out["myopic"]
+        out["ratios"] = {
+            k: (a[k] / m[k] if m.get(k) else None) for k in ("execution_time", "plan_length") if k in a and k in m
+        }
+    out["status"] = "ok" if all(out[k].get("status") == "ok" for k in ("anticipating", "myopic") if k in out) else "failed"
+    return out
+
+
+def trial_kinds() -> dict[str, Callable[..., dict[str, Any]]]:
+    kinds: dict[str, Callable[..., dict[str, Any]]] = {"episodes": episode_trial}
+    try:
+        from . import experiments
+    except ImportError:
+        return kinds
+    kinds.update(getattr(experiments, "TRIAL_KINDS", {}))
+    return kinds
+
+
+def run_trial(trial: Trial | dict, progress: Callable | None = None) -> dict[str, Any]:
+    """Run one trial and return its record (``{"error": ...}`` instead when it failed)."""
+    t = trial if isinstance(trial, Trial) else Trial(**trial)
+    started = time.time()
+    record: dict[str, Any] = {
+        "key": t.key,
+        "kind": t.kind,
+        "cell": t.cell,
+        "repetition": t.repetition,
+        "seed": t.seed,
+    }
+    try:
+        setup = setup_for(t)
+        record.update(
+            config_hash=setup.config.digest(),
+            plugins=setup.plugins,
+            aa_version=__version__,
+            git_commit=git_commit(),
+        )
+        kinds = trial_kinds()
+        if t.kind not in kinds:
+            raise BadInput(f"unknown experiment kind {t.kind!r} (known: {', '.join(kinds)})")
+        record.update(kinds[t.kind](t, progress=progress) if progress else kinds[t.kind](t))
+    except AAError as exc:
+        record["error"] = str(exc)
+        record["error_kind"] = type(exc).__name__
+    except Exception as exc:  # a trial's bug must not take the sweep down
+        record["error"] = f"{type(exc).__name__}: {exc}"
+        record["traceback"] = traceback.format_exc(limit=8)
+    record["started"] = started
+    record["seconds"] = round(time.time() - started, 3)
+    return record
+
+
+# --------------------------------------------------------------------------- the run
+
+
+@dataclass
+class RunOutcome:
+    folder: Path
+    total: int
+    skipped: int
+    finished: int
+    failed: list[dict]
+    summary: dict[str, Any]
+    interrupted: bool = False
+
+
+def _inline(trials: list[Trial], progress: Callable | None) -> Iterator[dict]:
+    for t in trials:
+        yield run_trial(t, progress)
+
+
+def run(
+    cfg: Config,
+    folder: str | Path | None = None,
+    workers: int | None = None,
+    on_trial: Callable[[dict, int, int], None] | None = None,
+    progress: Callable | None = None,
+) -> RunOutcome:
+    """Run (or resume) every trial of ``cfg`` into ``folder``, then summarise."""
+    from .report import summarise
+
+    out = Path(folder) if folder else cfg.resolve(cfg.output)
+    trials = expand(cfg)
+    # build once here so that bad input fails fast, before any trial runs
+    setup_for(trials[0])
+    store = ResultStore(out)
+    done = store.done()
+    todo = [t for t in trials if t.key not in done]
+    exp = cfg.experiment or ExperimentSection()
+    n_workers = workers or exp.workers
+    if n_workers <= 1 and exp.runner.plugin == "local" and not exp.runner.options:
+        results = _inline(todo, progress)
+    else:
+        runner = setup_for(trials[0]).registry.build("runner", exp.runner.plugin, {**exp.runner.options, "workers": n_workers})
+        results = runner.map(run_trial, [t.as_dict() for t in todo])
+
+    failed: list[dict] = []
+    finished = 0
+    interrupted = False
+    try:
+        for record in results:
+            if "error" in record:
+                store.append_error(record)
+                failed.append(record)
+            else:
+                store.append(record)
+                finished += 1
+            if on_trial:
+                on_trial(record, finished + len(failed), len(todo))
+    except KeyboardInterrupt:
+        interrupted = True
+    summary, markdown = summarise(store.records(), cfg)
+    store.write_summary(summary, markdown)
+    return RunOutcome(out, len(trials), len(trials) - len(todo), finished, failed, summary, interrupted)
