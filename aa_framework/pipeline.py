@@ -12,6 +12,7 @@ loses nothing and a rerun in the same folder picks up where it stopped.
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import json
 import time
@@ -38,6 +39,7 @@ class Trial:
     cell: dict[str, Any] = field(default_factory=dict)
     repetition: int = 0
     seed: int = 0
+    options: dict[str, Any] = field(default_factory=dict)  # experiment.options (kind-specific)
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -72,8 +74,11 @@ def expand(cfg: Config) -> list[Trial]:
             except BadInput as exc:
                 raise BadInput(f"experiment cell {cell}: {exc.message}", exc.where) from None
             key = f"{exp.kind}:{trial_cfg.digest()}:{rep}"
+            if exp.options:  # kind-specific settings change the results too
+                key += ":" + hashlib.sha256(json.dumps(exp.options, sort_keys=True, default=str).encode()).hexdigest()[:8]
             trials.append(
-                Trial(key, exp.kind, trial_cfg.model_dump(mode="json", exclude={"source"}), cfg.source, cell, rep, cfg.seed + rep)
+                Trial(key, exp.kind, trial_cfg.model_dump(mode="json", exclude={"source"}), cfg.source, cell, rep,
+                      cfg.seed + rep, exp.options)
             )
     return trials
 
