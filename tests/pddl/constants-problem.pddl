@@ -1,0 +1,5 @@
+(define (problem sunday)
+  (:domain laundry)
+  (:objects shirt socks)
+  (:init (cloth shirt) (cloth socks) (in shirt basket) (in socks basket) (dry shirt) (dry socks))
+  (:goal (and (in shirt basket) (dry shirt) (in socks dryer) (dry socks))))

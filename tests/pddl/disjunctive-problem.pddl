@@ -1,0 +1,6 @@
+(define (problem morning)
+  (:domain breakfast)
+  (:objects milk cream honey - ingredient coffee tea - drink)
+  (:init (dairy milk) (dairy cream) (sweet honey) (= (total-cost) 0))
+  (:goal (and (made coffee) (sweetened coffee) (made tea)))
+  (:metric minimize (total-cost)))

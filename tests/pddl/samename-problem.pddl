@@ -1,0 +1,5 @@
+(define (problem two-doors)
+  (:domain doors)
+  (:objects front back - door brass - key)
+  (:init (closed front) (closed back) (lock front) (have brass) (fits brass front))
+  (:goal (and (open front) (open back))))
