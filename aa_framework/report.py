@@ -1,63 +1,33 @@
-"""Summaries of a results folder: ``summary.json`` and ``summary.md``.
+"""Summaries of a results folder: ``summary.json``, ``summary.md`` and PNG plots.
 
-``summarise(records, cfg)`` is called at the end of every ``aa run`` (and by ``aa
-report``); each experiment kind contributes its own tables.
+``summarise(records, cfg)`` is called at the end of every ``aa run``; each experiment
+kind contributes its own tables (:data:`aa_framework.experiments.SUMMARISERS`).
+``rebuild(folder)`` (``aa report DIR``) reads ``results.jsonl`` again and rewrites the
+summaries and the plots:
+
+- ``ratio_to_myopic.png``: the paper's Fig. 5, execution time and plan length of each
+  trial as a fraction of its own myopic run, against the number of anticipated tasks,
+  one line per planner configuration (sweeps of kind ``episodes`` over horizons);
+- ``execution_time.png``: mean execution time and plan length per horizon, with the
+  paper's Table III beside;
+- ``anticipation.png``: the anticipation measures per cell (kind ``anticipation``);
+- ``context.png``: success, kept and added per cell (kind ``context``).
 """
 
 from __future__ import annotations
 
 import json
 from collections import defaultdict
-from statistics import mean
-from typing import Any
+from pathlib import Path
+from typing import Any, Callable
 
-from .results import latest
-
-
-def _mean(values: list[float]) -> float | None:
-    vals = [v for v in values if v is not None]
-    return round(mean(vals), 4) if vals else None
+from .results import ResultStore, latest
 
 
-def _cell_name(cell: dict[str, Any]) -> str:
-    return ", ".join(f"{k}={v}" for k, v in cell.items()) or "(single)"
+def _summarisers() -> dict[str, Callable[[list[dict]], tuple[dict, str]]]:
+    from .experiments import SUMMARISERS
 
-
-def summarise_episodes(records: list[dict]) -> tuple[dict, str]:
-    cells: dict[str, list[dict]] = defaultdict(list)
-    for r in records:
-        cells[_cell_name(r.get("cell", {}))].append(r)
-    rows = {}
-    for name, recs in cells.items():
-        row: dict[str, Any] = {"trials": len(recs)}
-        for mode in ("anticipating", "myopic"):
-            eps = [r[mode] for r in recs if mode in r]
-            if eps:
-                row[mode] = {
-                    k: _mean([e.get(k) for e in eps])
-                    for k in ("execution_time", "plan_length", "planning_time", "tasks_done")
-                }
-        ratios = [r["ratios"] for r in recs if r.get("ratios")]
-        if ratios:
-            row["ratio_to_myopic"] = {
-                k: _mean([x.get(k) for x in ratios]) for k in ("execution_time", "plan_length")
-            }
-        rows[name] = row
-    lines = ["| cell | trials | mode | execution time (s) | plan length | planning time (s) |", "|---|---|---|---|---|---|"]
-    for name, row in rows.items():
-        for mode in ("anticipating", "myopic"):
-            if mode in row:
-                m = row[mode]
-                lines.append(
-                    f"| {name} | {row['trials']} | {mode} | {m['execution_time']} | {m['plan_length']} | {m['planning_time']} |"
-                )
-        if "ratio_to_myopic" in row:
-            r = row["ratio_to_myopic"]
-            lines.append(f"| {name} | {row['trials']} | ratio to myopic | {r['execution_time']} | {r['plan_length']} | |")
-    return {"cells": rows}, "\n".join(lines) + "\n"
-
-
-SUMMARISERS = {"episodes": summarise_episodes}
+    return SUMMARISERS
 
 
 def summarise(records: list[dict], cfg: Any = None) -> tuple[dict, str]:
@@ -74,12 +44,7 @@ def summarise(records: list[dict], cfg: Any = None) -> tuple[dict, str]:
             parts.append(f"Config: `{cfg.source}`  ")
     parts.append(f"Trials: {len(records)}")
     parts.append("")
-    try:
-        from . import experiments
-
-        summarisers = {**SUMMARISERS, **getattr(experiments, "SUMMARISERS", {})}
-    except ImportError:
-        summarisers = SUMMARISERS
+    summarisers = _summarisers()
     for kind, recs in by_kind.items():
         fn = summarisers.get(kind)
         if fn is None:
@@ -87,4 +52,122 @@ def summarise(records: list[dict], cfg: Any = None) -> tuple[dict, str]:
         data, md = fn(recs)
         summary["kinds"][kind] = data
         parts += [f"## {kind}", "", md]
-    return json.loads(json.dumps(summary, default=str)), "\n".join(parts)
+    summary = json.loads(json.dumps(summary, default=str))
+    images = [name for name, _ in plots_for(summary)]
+    if images:
+        parts += ["## plots", ""] + [f"![{name}]({name})" for name in images] + [""]
+    return summary, "\n".join(parts)
+
+
+def rebuild(folder: str | Path, cfg: Any = None) -> list[Path]:
+    """Rewrite ``summary.json``, ``summary.md`` and the plots of a results folder from its
+    ``results.jsonl``; returns the files written."""
+    store = ResultStore(folder)
+    summary, markdown = summarise(store.records(), cfg)
+    store.write_summary(summary, markdown)
+    written = [store.folder / "summary.json", store.folder / "summary.md"]
+    for name, draw in plots_for(summary):
+        path = store.folder / name
+        draw(summary, path)
+        written.append(path)
+    return written
+
+
+# --------------------------------------------------------------------------- plots
+
+
+def plots_for(summary: dict) -> list[tuple[str, Callable[[dict, Path], None]]]:
+    """The plots a summary has data for: ``[(file name, draw(summary, path))]``."""
+    kinds = summary.get("kinds", {})
+    out: list[tuple[str, Callable[[dict, Path], None]]] = []
+    ep = kinds.get("episodes", {})
+    if ep.get("ratios"):
+        out.append(("ratio_to_myopic.png", plot_ratios))
+    if len({c.get("horizon") for c in ep.get("cells", [])}) > 1:
+        out.append(("execution_time.png", plot_execution))
+    if kinds.get("anticipation", {}).get("cells"):
+        out.append(("anticipation.png", plot_anticipation))
+    if kinds.get("context", {}).get("cells"):
+        out.append(("context.png", plot_context))
+    return out
+
+
+def _figure(width: float = 10, height: float = 4, cols: int = 2):
+    from matplotlib.figure import Figure  # no pyplot: no global state, no GUI backend
+
+    fig = Figure(figsize=(width, height), layout="constrained")
+    axes = fig.subplots(1, cols)
+    return fig, axes
+
+
+def _by_group(cells: list[dict]) -> dict[str, list[dict]]:
+    groups: dict[str, list[dict]] = defaultdict(list)
+    for c in cells:
+        if c.get("horizon") is not None:
+            groups[c["group"]].append(c)
+    return {g: sorted(cs, key=lambda c: c["horizon"]) for g, cs in groups.items()}
+
+
+def plot_ratios(summary: dict, path: Path) -> None:
+    cells = summary["kinds"]["episodes"]["cells"]
+    fig, axes = _figure()
+    for ax, key, title in zip(axes, ("ratio_execution_time", "ratio_plan_length"), ("execution time", "plan length")):
+        for group, cs in _by_group(cells).items():
+            pts = [(0, 1.0)] + [(c["horizon"], c[key]) for c in cs if c["horizon"] and c[key] is not None]
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=group)
+        ax.axhline(1.0, color="grey", lw=0.8, ls=":")
+        ax.set_xlabel("anticipated tasks")
+        ax.set_ylabel(f"{title} / myopic")
+        ax.set_title(f"{title}, ratio to the paired myopic run")
+    axes[0].plot([6], [0.69], marker="*", ms=12, ls="", color="black", label="paper AT-1 at 6")
+    axes[1].plot([6], [0.88], marker="*", ms=12, ls="", color="black", label="paper AT-1 at 6")
+    axes[0].legend(fontsize=7)
+    fig.savefig(path, dpi=110)
+
+
+def plot_execution(summary: dict, path: Path) -> None:
+    ep = summary["kinds"]["episodes"]
+    fig, axes = _figure()
+    for ax, key, idx, title in zip(axes, ("execution_time", "plan_length"), (1, 0), ("execution time (s)", "plan length")):
+        for group, cs in _by_group(ep["cells"]).items():
+            line = ax.plot([c["horizon"] for c in cs], [c[key] for c in cs], marker="o", label=group)[0]
+            paper = [(c["horizon"], c.get(f"paper_{key}")) for c in cs if c.get(f"paper_{key}") is not None]
+            if paper:
+                ax.plot([p[0] for p in paper], [p[1] for p in paper], marker="s", ls="--", color=line.get_color(),
+                        alpha=0.5, label=f"paper {cs[0].get('paper_name', '')}")
+        ax.set_xlabel("anticipated tasks")
+        ax.set_title(title)
+    axes[0].legend(fontsize=7)
+    fig.savefig(path, dpi=110)
+
+
+def _bars(ax, names: list[str], rows: list[dict], keys: tuple[str, ...], labels: tuple[str, ...]) -> None:
+    width = 0.8 / max(len(names), 1)
+    for i, (name, row) in enumerate(zip(names, rows)):
+        xs = [j + i * width for j in range(len(keys))]
+        ax.bar(xs, [row.get(k) or 0.0 for k in keys], width, label=name)
+    ax.set_xticks([j + width * (len(names) - 1) / 2 for j in range(len(keys))], labels)
+
+
+def plot_anticipation(summary: dict, path: Path) -> None:
+    cells = summary["kinds"]["anticipation"]["cells"]
+    names, rows = list(cells), list(cells.values())
+    fig, axes = _figure(11, 4.5)
+    _bars(axes[0], names, rows, ("miss_ratio", "poc", "krcc", "success"), ("miss", "POC", "KRCC", "success"))
+    axes[0].set_ylim(min(0, *(r.get("krcc") or 0 for r in rows)), 1.05)
+    axes[0].set_title("per experiment, averaged")
+    _bars(axes[1], names, rows, ("incorrect", "repeats"), ("incorrect", "repeats"))
+    axes[1].set_title("tasks per experiment")
+    axes[1].legend(fontsize=7)
+    fig.savefig(path, dpi=110)
+
+
+def plot_context(summary: dict, path: Path) -> None:
+    cells = summary["kinds"]["context"]["cells"]
+    fig, axes = _figure(6, 4, cols=1)
+    _bars(axes, list(cells), list(cells.values()), ("success", "kept", "added"),
+          ("success", "expected kept", "extras added"))
+    axes.axhline(0.8, color="black", ls=":", lw=0.8, label="paper GPT-4 success")
+    axes.set_ylim(0, 1.05)
+    axes.legend(fontsize=7)
+    fig.savefig(path, dpi=110)

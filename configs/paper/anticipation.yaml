@@ -1,0 +1,34 @@
+# The paper's Table I and its Markov comparison (H1, H2).
+#
+# 500 experiments (100 paired repetitions x 5 per trial): each picks three activities at
+# random, gives the first task of each as today's tasks and asks for the remaining ones,
+# with two routines of earlier days in the prompt. Every cell sees the same activities,
+# histories and prompts. Measures (aa_framework.metrics.anticipation_scores): miss ratio,
+# POC, KRCC, incorrect, repeats, success.
+#
+#   aa run configs/paper/anticipation.yaml                       offline: local/smollm2
+#   aa run configs/paper/anticipation.yaml \
+#     --set experiment.sweep.anticipator='[{plugin: llm, model: gpt-4o, examples: false}, {plugin: llm, model: gpt-4o, examples: true}, {plugin: markov}]'
+#
+# The model of a cell is its `model` (a litellm model string; see configs/providers/).
+# configs/paper/anticipation-markov.yaml is the Markov row alone (under a minute).
+
+domain: household
+scene: default
+history: {days: 2, seed: 1}          # the two earlier days in the prompt
+anticipator: {plugin: markov}        # replaced per cell by the sweep below
+planner: {plugin: fast-downward}     # not used by this experiment
+executor: {plugin: simulator}        # not used by this experiment
+seed: 1
+output: ../../runs/paper/anticipation
+
+experiment:
+  kind: anticipation
+  repetitions: 100
+  options: {activities: 3, per_trial: 5}   # 5 prompts per trial go out together (anticipate_many)
+  workers: 1                               # one process holds the local model; raise for remote APIs
+  sweep:
+    anticipator:
+      - {plugin: llm, model: local/smollm2, examples: false}   # the paper's "without context"
+      - {plugin: llm, model: local/smollm2, examples: true}    # the paper's "with context" (two worked examples)
+      - {plugin: markov, routines: 100}                        # first-order chain over 100 sampled days
