@@ -110,44 +110,11 @@ class Domain:
         )
 
     def check(self) -> list[str]:
-        """Problems with the task library and scenes against the PDDL, one line each."""
-        problems: list[str] = []
-        info = self.info
-        lib = self.tasks()
+        """Problems with the task library and scenes against the PDDL, one line each
+        (tarski's typed reading of the domain; see :mod:`aa_framework.checks`)."""
+        from .checks import check_domain
 
-        def check_atom(a: str, objects: dict[str, str], place: str) -> None:
-            terms = a[1:-1].split(" ")
-            pred, args = terms[0], terms[1:]
-            if pred not in info.predicates:
-                problems.append(f"{place}: {a} names unknown predicate {pred!r}")
-                return
-            want = info.predicates[pred]
-            if len(args) != len(want):
-                problems.append(f"{place}: {a} has {len(args)} arguments, {pred} takes {len(want)}")
-                return
-            for arg, typ in zip(args, want):
-                have = objects.get(arg) or info.constants.get(arg)
-                if have is None:
-                    problems.append(f"{place}: {a} names unknown object {arg!r}")
-                elif not info.is_subtype(have, typ):
-                    problems.append(f"{place}: {a}: {arg!r} is a {have}, {pred} wants a {typ}")
-
-        for scene_name in self.scenes():
-            scene = self.scene(scene_name)
-            for obj, typ in scene.objects.items():
-                if typ != "object" and typ not in info.types:
-                    problems.append(f"scene {scene_name}: object {obj!r} has unknown type {typ!r}")
-            for a in scene.init:
-                check_atom(a, scene.objects, f"scene {scene_name}")
-        default = self.scene(self.scenes()[0])
-        for task in lib:
-            for a in task.goal:
-                check_atom(a, default.objects, f"task {task.id}")
-        for act, ids in lib.activities.items():
-            for tid in ids:
-                if tid not in lib:
-                    problems.append(f"activity {act}: unknown task {tid!r}")
-        return problems
+        return check_domain(self)
 
 
 class FolderDomain(Domain):
@@ -196,15 +163,24 @@ class FolderDomain(Domain):
             names.insert(0, "default")
         return names
 
-    @functools.lru_cache(maxsize=None)
     def scene(self, name: str = "default") -> Scene:
+        return self._scene(name, ())
+
+    @functools.lru_cache(maxsize=None)
+    def _scene(self, name: str, children: tuple[str, ...]) -> Scene:
         path = self.folder / "scenes" / f"{name}.yaml"
         if not path.is_file():
             raise BadInput(f"unknown scene {name!r} for domain {self.name!r} (known: {', '.join(self.scenes())})")
         data = load_yaml(path, "scene") or {}
+        if not isinstance(data, dict):
+            raise BadInput("a scene is a mapping with objects, init and numeric", str(path))
         base: dict[str, Any] = {"objects": {}, "init": [], "numeric": {}}
         if parent := data.get("extends"):
-            p = self.scene(parent)
+            if parent == name or parent in children:
+                raise BadInput(f"scene {name!r} extends itself (through {' -> '.join((*children, name, parent))})", where(path, ("extends",)))
+            if not (self.folder / "scenes" / f"{parent}.yaml").is_file():
+                raise BadInput(f"scene {name!r} extends unknown scene {parent!r}", where(path, ("extends",)))
+            p = self._scene(parent, (*children, name))
             base = {"objects": dict(p.objects), "init": list(p.init), "numeric": dict(p.numeric)}
         objects = base["objects"]
         for key, value in (data.get("objects") or {}).items():
