@@ -381,6 +381,7 @@ class EngineRun:
     wall: float
     killed: bool
     arrivals: dict[str, float] = field(default_factory=dict)  # watched file -> seconds after start
+    pgid: int | None = None  # the engine's process group (gone when run_engine returns)
 
 
 def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float = 2.0,
@@ -418,7 +419,7 @@ def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float 
         for p in folder.glob(watch):
             arrivals.setdefault(p.name, wall)
     text = log_path.read_text(errors="replace")
-    return EngineRun(None if killed else proc.returncode, text, wall, killed, arrivals)
+    return EngineRun(None if killed else proc.returncode, text, wall, killed, arrivals, proc.pid)
 
 
 def _kill_group(proc: subprocess.Popen) -> None:

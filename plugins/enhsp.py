@@ -60,6 +60,7 @@ class Enhsp:
 
     def __init__(self, options: Options | None = None):
         self.options = options or self.Options()
+        self.last_run = None
 
     @property
     def configuration(self) -> str:
@@ -94,6 +95,7 @@ class Enhsp:
             (folder / "problem.pddl").write_text(compiled.problem.problem)
             cmd = self.command(java, "domain.pddl", "problem.pddl")
             run = run_engine(cmd, folder, time_limit, grace=GRACE)
+            self.last_run = run
             plan_file = folder / "plan.txt"
             text = plan_file.read_text(errors="replace") if plan_file.is_file() else None
         shown = ["java", *cmd[1:]]

@@ -1,0 +1,5 @@
+(define (problem balcony)
+  (:domain watering)
+  (:objects fern basil - plant)
+  (:init (= (water) 0) (= (need fern) 2) (= (need basil) 1))
+  (:goal (and (watered fern) (watered basil))))
