@@ -301,3 +301,46 @@ def test_task_already_done_costs_nothing(setup):
     record = run_episode(setup, ["get_apple", "get_apple"], [], anticipate=False, seed=1)
     assert [t["status"] for t in record["tasks"]] == ["done", "already-done"]
     assert record["tasks"][1]["time"] == 0 and len(record["plans"]) == 1
+
+
+# ------------------------------------------------------------------ the household domain
+
+HOUSEHOLD_ROUTINE = ["get_vegetable", "collect_dirty_dishes", "clean_vegetable", "load_dishwasher",
+                     "cut_vegetable", "run_dishwasher", "set_up_laptop"]
+
+
+@pytest.fixture(scope="module")
+def household():
+    return build(validate_config({
+        "domain": "household",
+        "anticipator": {"plugin": "oracle", "horizon": 2, "fallback": None},
+        "planner": {"plugin": "fast-downward", "config": "lama-first", "time_limit": 30},
+        "interruptions": [{"after_step": 4, "prompt": "There is an urgent meeting now. Do not prepare breakfast",
+                           "tasks": ["put_vegetables_back", "set_up_laptop", "prepare_clean_clothes"]}],
+    }))
+
+
+@pytest.mark.parametrize("anticipate", [False, True])
+def test_household_episode(household, anticipate):
+    record = run_episode(household, HOUSEHOLD_ROUTINE, [], anticipate=anticipate, seed=1)
+    assert record["status"] == "ok", record.get("error") or [t for t in record["tasks"] if t["status"] not in ("done", "already-done")]
+    assert all(record["final_check"].values())  # the household's goals are sticky
+    check_consistent(household, record)
+    agent_free = [t for t in record["tasks"] if not t["agent_busy"]]
+    assert [t["task"] for t in agent_free] == ["run_dishwasher"]  # an ordinary goal here
+
+
+def test_household_interruption(household):
+    record = run_episode(household, HOUSEHOLD_ROUTINE, [], anticipate=True, seed=1,
+                         interruptions=household.config.interruptions)
+    assert record["status"] == "ok"
+    (intr,) = record["interruptions"]
+    assert intr["after_step"] == 4 and intr["plan_before"] and intr["plan_after"]
+    states = check_consistent(household, record)
+    lib = household.library
+    for tid in intr["revised"]:
+        assert set(lib[tid].goal) <= states[-1], tid
+    # the vegetable went back to the fridge after the agent had taken it out
+    taken = [i for i, s in enumerate(record["trace"]) if s["action"].startswith("(pick-up carrot fridge")]
+    assert taken and taken[0] < 4
+    assert "(at carrot fridge)" in record["final_state"]
