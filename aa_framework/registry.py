@@ -69,7 +69,7 @@ class Registry:
     def conflicts(self) -> list[list[Registration]]:
         return [regs for kind in KINDS for regs in self.entries[kind].values() if len(regs) > 1]
 
-    def get(self, kind: str, name: str) -> Registration:
+    def get(self, kind: str, name: str, where: str | None = None) -> Registration:
         """The one registration of ``name``; a :class:`PluginError` that helps otherwise."""
         regs = self.entries[kind].get(name)
         if not regs:
@@ -80,15 +80,15 @@ class Registry:
             if self.broken:
                 names = ", ".join(f"{b.plugin!r} ({b.distribution})" for b in self.broken)
                 msg += f"; plugins that failed to import: {names} (`aa plugins` says why)"
-            raise PluginError(msg)
+            raise PluginError(msg, where)
         if len(regs) > 1:
             who = " and ".join(f"plugin {r.plugin!r} ({r.distribution})" for r in regs)
-            raise PluginError(f"{kind} {name!r} is registered twice: by {who}")
+            raise PluginError(f"{kind} {name!r} is registered twice: by {who}", where)
         return regs[0]
 
     def build(self, kind: str, name: str, options: dict[str, Any] | None = None, where: str | None = None):
         """Validate ``options`` into the plugin's ``Options`` and instantiate it."""
-        reg = self.get(kind, name)
+        reg = self.get(kind, name, where)
         model = reg.options_model
         options = dict(options or {})
         if model is None:

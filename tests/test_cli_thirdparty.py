@@ -76,11 +76,15 @@ def test_run_uses_the_third_party_plugin(hello_env, tmp_path):
     assert rec["plugins"]["anticipator"] == {"name": "in-order", "distribution": "aa-hello", "version": "0.3.0"}
     assert rec["plugins"]["domain"]["distribution"] == "aa-hello"
     # it anticipated the rest of the corridor on the first task
-    first = rec["anticipating"]["tasks"][0]
-    assert first["anticipated"] == ["light_b", "light_c"]
+    first = rec["anticipating"]["anticipations"][0]
+    assert first["observed"] == ["light_a"] and first["anticipated"] == ["light_b", "light_c"]
     for mode in ("anticipating", "myopic"):
         assert rec[mode]["status"] == "ok"
-        assert sorted(rec[mode]["tasks_done"]) == ["light_a", "light_b", "light_c"]
+        assert rec[mode]["tasks_done"] == 3
+        assert rec[mode]["final_check"] == {"light_a": True, "light_b": True, "light_c": True}
+    # two walks and three switches, whichever way it is planned
+    assert rec["anticipating"]["execution_time"] == rec["myopic"]["execution_time"] == 2 * 10 + 3 * 2
+    assert out.stderr == ""  # no progress or chatter outside a terminal
     # resuming the same folder does not repeat the finished trial
     again = run_aa("run", str(config), python=str(hello_env))
     assert again.returncode == 0, again.stderr

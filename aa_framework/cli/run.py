@@ -38,7 +38,7 @@ def command(config: Path, output: Path | None, overrides: tuple[str, ...], worke
     Examples:
       aa run configs/default.yaml
       aa run configs/paper/planning-fast.yaml -o runs/planning -j 2
-      aa run configs/default.yaml --set anticipator.plugin=oracle --set compare=[]
+      aa run configs/default.yaml --set anticipator=oracle --set compare=[]
     """
     from .. import pipeline
     from .progress import Progress
