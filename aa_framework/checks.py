@@ -70,7 +70,8 @@ class Places:
         self.domain = domain
         self.folder: Path | None = domain.folder
 
-    def task(self, task: Task, lib_tasks: list[Task]) -> str:
+    def task(self, task: Task, lib_tasks: list[Task], goal: int | None = None) -> str:
+        """``file:line: task 'id'``, at the task's ``goal``-th goal atom when given."""
         from .yamlio import where
 
         label = f"task {task.id!r}"
@@ -82,6 +83,8 @@ class Places:
         else:
             extras = [t.id for t in lib_tasks if t.activity is None]
             keys = ("extra", extras.index(task.id)) if task.id in extras else ()
+        if keys and goal is not None:
+            keys = (*keys, "goal", goal)
         return f"{where(path, keys)}: {label}"
 
     def scene_files(self, name: str) -> list[Path]:
@@ -235,7 +238,8 @@ def check_domain(domain: "Domain") -> list[str]:
         names.setdefault(key, task.id)
         if not task.goal:
             problems.append(f"{where}: has an empty goal")
-        for a in task.goal:
+        for i, a in enumerate(task.goal):
+            where = places.task(task, all_tasks, goal=i)
             terms = atom_terms(a)
             reported = False
             missing_in: list[str] = []

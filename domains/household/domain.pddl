@@ -10,7 +10,7 @@
 ;   laundered, dried, ironed, folded, ran, dusted, vacuumed, grass-cut,
 ;   plants-watered, mixed-in, baked, cake-served, laptop-ready, laid-out), so the
 ;   goal of any set of tasks is the conjunction of their goals;
-; - machines (washer, dryer, dishwasher) are loaded while idle, run, unloaded, and
+; - machines (clothes-washer, clothes-dryer, dish-washer) are loaded while idle, run, unloaded, and
 ;   reset to idle, so nothing a plan does leaves a dead end.
 (define (domain household)
   (:requirements :strips :typing :negative-preconditions :action-costs)
@@ -18,7 +18,7 @@
     room hand - object
     receptacle - object
     furniture machine - receptacle
-    washer dryer dishwasher - machine
+    clothes-washer clothes-dryer dish-washer - machine
     item - object
     vegetable ingredient garment dish tool cookware gadget - item)
 
@@ -124,19 +124,19 @@
   ; ------------------------------------------------------------------ machines
 
   (:action load-washer
-    :parameters (?g - garment ?m - washer ?h - hand ?l - room)
+    :parameters (?g - garment ?m - clothes-washer ?h - hand ?l - room)
     :precondition (and (agent-at ?l) (in-room ?m ?l) (holding ?h ?g) (idle ?m))
     :effect (and (not (holding ?h ?g)) (free ?h) (at ?g ?m) (placed ?g ?m)
                  (increase (total-cost) 10)))
 
   (:action load-dryer
-    :parameters (?g - garment ?m - dryer ?h - hand ?l - room)
+    :parameters (?g - garment ?m - clothes-dryer ?h - hand ?l - room)
     :precondition (and (agent-at ?l) (in-room ?m ?l) (holding ?h ?g) (idle ?m) (wet ?g))
     :effect (and (not (holding ?h ?g)) (free ?h) (at ?g ?m) (placed ?g ?m)
                  (increase (total-cost) 10)))
 
   (:action load-dishwasher
-    :parameters (?d - dish ?m - dishwasher ?h - hand ?l - room)
+    :parameters (?d - dish ?m - dish-washer ?h - hand ?l - room)
     :precondition (and (agent-at ?l) (in-room ?m ?l) (holding ?h ?d) (idle ?m))
     :effect (and (not (holding ?h ?d)) (free ?h) (at ?d ?m) (placed ?d ?m)
                  (increase (total-cost) 8)))
@@ -149,21 +149,21 @@
                  (increase (total-cost) 15)))
 
   (:action unload-washer
-    :parameters (?g - garment ?m - washer ?h - hand ?l - room)
+    :parameters (?g - garment ?m - clothes-washer ?h - hand ?l - room)
     :precondition (and (agent-at ?l) (in-room ?m ?l) (at ?g ?m) (not (idle ?m)) (free ?h))
     :effect (and (not (at ?g ?m)) (not (free ?h)) (holding ?h ?g)
                  (not (dirty ?g)) (not (ready ?g)) (wet ?g) (laundered ?g)
                  (increase (total-cost) 10)))
 
   (:action unload-dryer
-    :parameters (?g - garment ?m - dryer ?h - hand ?l - room)
+    :parameters (?g - garment ?m - clothes-dryer ?h - hand ?l - room)
     :precondition (and (agent-at ?l) (in-room ?m ?l) (at ?g ?m) (not (idle ?m)) (free ?h))
     :effect (and (not (at ?g ?m)) (not (free ?h)) (holding ?h ?g)
                  (not (wet ?g)) (dried ?g)
                  (increase (total-cost) 10)))
 
   (:action unload-dishwasher
-    :parameters (?d - dish ?m - dishwasher ?h - hand ?l - room)
+    :parameters (?d - dish ?m - dish-washer ?h - hand ?l - room)
     :precondition (and (agent-at ?l) (in-room ?m ?l) (at ?d ?m) (not (idle ?m)) (free ?h))
     :effect (and (not (at ?d ?m)) (not (free ?h)) (holding ?h ?d) (not (dirty ?d)) (ready ?d)
                  (increase (total-cost) 8)))

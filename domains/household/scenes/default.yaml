@@ -12,9 +12,9 @@ objects:
      bed, wardrobe, laundry-basket, ironing-board,
      supply-closet, pantry-shelf,
      garden-shed, garbage-can]
-  washer: [washing-machine]
-  dryer: [dryer]
-  dishwasher: [dishwasher]
+  clothes-washer: [washing-machine]
+  clothes-dryer: [dryer]
+  dish-washer: [dishwasher]
   vegetable: [carrot, tomato, potato, onion]
   ingredient: [eggs, flour, sugar]
   garment: [shirt, trousers, towel, socks, suit]
