@@ -1,0 +1,345 @@
+"""Experiments end to end: sweeps on the local and the ray runner, paired cells, the
+anticipation and context kinds, kill-and-resume of `aa run`, and rebuilding a report.
+
+Everything runs the real household domain, the real markov/oracle anticipators, the
+real Fast Downward and the real simulator; only sizes are kept small.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from aa_framework import pipeline, report
+from aa_framework.config import load_config
+from aa_framework.errors import BadInput
+from aa_framework.metrics import anticipation_scores, mean_scores
+from aa_framework.results import ResultStore
+
+ROOT = Path(__file__).resolve().parent.parent
+
+ANTICIPATION = {
+    "domain": "household",
+    "history": {"days": 2, "seed": 1},
+    "anticipator": {"plugin": "markov", "fallback": None},
+    "planner": {"plugin": "fast-downward"},
+    "executor": {"plugin": "simulator"},
+    "output": "out",
+    "experiment": {
+        "kind": "anticipation",
+        "repetitions": 3,
+        "options": {"per_trial": 2},
+        "sweep": {
+            "anticipator": [
+                {"plugin": "markov", "fallback": None},
+                {"plugin": "oracle", "fallback": None},
+            ]
+        },
+    },
+}
+
+# a planning sweep small enough for tests: two tasks a day, horizons 0 and 1
+PLANNING = {
+    "domain": "household",
+    "routine": {"tasks": ["get_vegetable", "clean_vegetable", "collect_dirty_dishes"]},
+    "anticipator": {"plugin": "oracle", "horizon": 0, "fallback": None},
+    "planner": {"plugin": "fast-downward", "config": "lama-first", "time_limit": 20},
+    "executor": {"plugin": "simulator"},
+    "output": "out",
+    "experiment": {"kind": "episodes", "repetitions": 2, "sweep": {"anticipator.horizon": [0, 2]}},
+}
+
+
+def write(folder: Path, data: dict, name: str = "exp.yaml") -> Path:
+    path = folder / name
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def records(folder: Path) -> list[dict]:
+    return ResultStore(folder).records()
+
+
+def check_anticipation_records(recs: list[dict], reps: int, per_trial: int) -> None:
+    assert len(recs) == 2 * reps
+    assert len({r["key"] for r in recs}) == len(recs)
+    by_rep: dict[int, list[dict]] = {}
+    for r in recs:
+        assert "error" not in r
+        assert len(r["experiments"]) == per_trial
+        by_rep.setdefault(r["repetition"], []).append(r)
+        for e in r["experiments"]:
+            # the stored scores are the metric of the stored answer, nothing else
+            assert e["scores"] == anticipation_scores(e["predicted"], e["truth"], _activities())
+            assert len(e["observed"]) == 3 and set(e["observed"]).isdisjoint(e["truth"])
+        assert r["scores"] == mean_scores(e["scores"] for e in r["experiments"])
+    for rep, pair in by_rep.items():
+        # paired: both cells of a repetition saw the same activities and histories
+        a, b = pair
+        assert [(e["activities"], e["history"]) for e in a["experiments"]] == [
+            (e["activities"], e["history"]) for e in b["experiments"]
+        ]
+        oracle = next(r for r in pair if r["cell"]["anticipator"]["plugin"] == "oracle")
+        assert all(e["scores"]["success"] == 1.0 for e in oracle["experiments"])
+    # different repetitions ask different questions
+    assert len({json.dumps(r["experiments"][0]["activities"]) + str(r["experiments"][0]["history"]) for r in recs}) > 1
+
+
+_ACTS = None
+
+
+def _activities():
+    global _ACTS
+    if _ACTS is None:
+        from aa_framework.registry import registry
+
+        _ACTS = registry().build("domain", "household").tasks().activities
+    return _ACTS
+
+
+# --------------------------------------------------------------------------- runners
+
+
+def test_anticipation_sweep_on_local_processes(tmp_path):
+    cfg = load_config(write(tmp_path, ANTICIPATION))
+    outcome = pipeline.run(cfg, tmp_path / "out", workers=2)
+    assert outcome.finished == 6 and not outcome.failed
+    check_anticipation_records(records(tmp_path / "out"), reps=3, per_trial=2)
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    cells = summary["kinds"]["anticipation"]["cells"]
+    assert sorted(c["experiments"] for c in cells.values()) == [6, 6]
+
+
+def nap(seconds: float) -> tuple[float, int]:
+    time.sleep(seconds)
+    return seconds, os.getpid()
+
+
+def test_local_runner_yields_as_trials_finish():
+    from aa_plugins.local_runner import LocalRunner
+
+    runner = LocalRunner(LocalRunner.Options(workers=2))
+    got = list(runner.map(nap, [3.0, 0.1, 0.1, 0.1]))
+    # the long one was submitted first but finishes last; two worker processes, not this one
+    assert [s for s, _ in got] == [0.1, 0.1, 0.1, 3.0]
+    pids = {pid for _, pid in got}
+    assert len(pids) == 2 and os.getpid() not in pids
+
+
+def test_anticipation_sweep_on_ray(tmp_path):
+    ray = pytest.importorskip("ray", reason="the ray runner needs the [ray] extra (pip install 'aa-framework[ray]')")
+    data = json.loads(json.dumps(ANTICIPATION))
+    data["experiment"]["runner"] = {"plugin": "ray", "num_cpus": 2}
+    data["experiment"]["workers"] = 2
+    cfg = load_config(write(tmp_path, data))
+    try:
+        outcome = pipeline.run(cfg, tmp_path / "out")
+        assert ray.is_initialized()
+    finally:
+        ray.shutdown()
+    assert outcome.finished == 6 and not outcome.failed
+    check_anticipation_records(records(tmp_path / "out"), reps=3, per_trial=2)
+
+
+def test_ray_runner_joins_a_running_cluster(tmp_path):
+    pytest.importorskip("ray", reason="the ray runner needs the [ray] extra (pip install 'aa-framework[ray]')")
+    ray_bin = Path(sys.executable).parent / "ray"
+    env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0", "CI": "1"}
+    port = "6391"
+    temp = tempfile.mkdtemp(prefix="aaray", dir="/tmp")  # Ray's socket paths must stay short
+    # a head node of our own, in its own process group, stopped by that group's id
+    head = subprocess.Popen(
+        [str(ray_bin), "start", "--head", "--block", f"--port={port}", "--num-cpus=2",
+         "--include-dashboard=false", f"--temp-dir={temp}"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, start_new_session=True,
+    )
+    try:
+        data = json.loads(json.dumps(ANTICIPATION))
+        data["experiment"]["repetitions"] = 1
+        data["experiment"]["runner"] = {"plugin": "ray", "address": f"127.0.0.1:{port}"}
+        data["experiment"]["workers"] = 2
+        cfg = write(tmp_path, data)
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:  # the head takes a few seconds to come up
+            assert head.poll() is None, "ray start --head exited"
+            with socket.socket() as sock:
+                if sock.connect_ex(("127.0.0.1", int(port))) == 0:
+                    break
+            time.sleep(0.5)
+        out = subprocess.run([sys.executable, "-m", "aa_framework", "run", str(cfg), "-q"],
+                             capture_output=True, text=True, env=env, timeout=300)
+        assert out.returncode == 0, out.stderr[-2000:]
+        assert len(records(tmp_path / "out")) == 2
+    finally:
+        for sig, wait in ((signal.SIGTERM, 10), (signal.SIGKILL, 30)):  # Ray drains up to 30 s on SIGTERM
+            try:
+                os.killpg(head.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                head.wait(timeout=wait)
+            except subprocess.TimeoutExpired:
+                pass
+        shutil.rmtree(temp, ignore_errors=True)
+
+
+# --------------------------------------------------------------------------- kinds
+
+
+def test_context_experiment(tmp_path):
+    data = {
+        **{k: v for k, v in ANTICIPATION.items() if k != "experiment"},
+        "experiment": {
+            "kind": "context",
+            "repetitions": 2,
+            "options": {"extra": ["set_up_laptop", "prepare_clean_clothes"], "observed": 1},
+            "sweep": {"anticipator": [{"plugin": "oracle", "fallback": None}, {"plugin": "markov", "fallback": None}]},
+        },
+    }
+    cfg = load_config(write(tmp_path, data))
+    outcome = pipeline.run(cfg, tmp_path / "out")
+    assert outcome.finished == 4 and not outcome.failed
+    for r in records(tmp_path / "out"):
+        e = r["experiments"][0]
+        assert len(e["week"]) == 7 and e["observed"] + e["expected"] == e["week"][0]  # Monday
+        assert "Day 1 is Monday" in e["context"] and "urgent meeting" in e["context"]
+        got = set(e["predicted"])
+        assert e["kept"] == sum(t in got for t in e["expected"]) / len(e["expected"])
+        assert e["success"] == float(e["added"] == 1.0 and e["kept"] == 1.0)
+        if r["cell"]["anticipator"]["plugin"] == "oracle":
+            assert e["success"] == 1.0
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())["kinds"]["context"]
+    assert summary["cells"]["anticipator=oracle(fallback=None)"]["success"] == 1.0
+
+
+def test_bad_experiment_options_are_one_line_errors(tmp_path):
+    data = json.loads(json.dumps(ANTICIPATION))
+    data["experiment"]["options"] = {"activitys": 3}
+    cfg = load_config(write(tmp_path, data))
+    outcome = pipeline.run(cfg, tmp_path / "out")
+    assert outcome.failed and "experiment.options.activitys: unknown key" in outcome.failed[0]["error"]
+    data["experiment"] = {"kind": "context", "options": {"extra": ["set_up_laptopp"]}}
+    cfg = load_config(write(tmp_path, data))
+    failed = pipeline.run(cfg, tmp_path / "out2").failed
+    assert "unknown task 'set_up_laptopp'" in failed[0]["error"] and "set_up_laptop" in failed[0]["error"]
+
+
+def test_planning_sweep_pairs_ratios_with_the_myopic_cell(tmp_path):
+    cfg = load_config(write(tmp_path, PLANNING))
+    outcome = pipeline.run(cfg, tmp_path / "out")
+    assert outcome.finished == 4 and not outcome.failed
+    recs = records(tmp_path / "out")
+    myopic = {r["repetition"]: r["myopic"] for r in recs if r["cell"]["anticipator.horizon"] == 0}
+    expected = []
+    for r in recs:
+        if r["cell"]["anticipator.horizon"] == 2:
+            a, m = r["anticipating"], myopic[r["repetition"]]
+            expected.append(a["execution_time"] / m["execution_time"])
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())["kinds"]["episodes"]
+    row = next(c for c in summary["cells"] if c["horizon"] == 2)
+    assert row["paired"] == 2
+    assert row["ratio_execution_time"] == pytest.approx(sum(expected) / len(expected))
+
+
+# --------------------------------------------------------------------------- kill and resume
+
+
+def _start(cfg: Path, *args: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "aa_framework", "run", str(cfg), "-q", *args],
+        cwd=ROOT, env={**os.environ, "CI": "1"}, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        start_new_session=True,
+    )
+
+
+def _wait_for_records(path: Path, n: int, proc: subprocess.Popen, timeout: float = 240) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if path.exists() and len(path.read_text().splitlines()) >= n:
+            return
+        if proc.poll() is not None:
+            pytest.fail(f"the run ended before {n} records: {proc.stderr.read()[-2000:]}")
+        time.sleep(0.05)
+    pytest.fail(f"no {n} records after {timeout} s")
+
+
+@pytest.mark.parametrize("how", ["kill -9 the whole run", "ctrl-c with two workers"])
+def test_a_killed_sweep_resumes_without_losing_or_repeating(tmp_path, how):
+    data = json.loads(json.dumps(PLANNING))
+    data["experiment"]["repetitions"] = 3  # 6 trials
+    cfg = write(tmp_path, data)
+    results = tmp_path / "out" / "results.jsonl"
+    workers = ["-j", "2"] if "two" in how else []
+    proc = _start(cfg, *workers)
+    _wait_for_records(results, 2, proc)
+    if "kill" in how:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+    else:
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 1 and "interrupted" in err, err
+    before = records(tmp_path / "out")
+    assert 2 <= len(before) < 6
+    again = subprocess.run(
+        [sys.executable, "-m", "aa_framework", "run", str(cfg), "-q"],
+        cwd=ROOT, env={**os.environ, "CI": "1"}, capture_output=True, text=True, timeout=600,
+    )
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert f"{len(before)} already done" in again.stdout
+    after = records(tmp_path / "out")
+    assert len(after) == 6
+    keys = [r["key"] for r in after]
+    assert len(set(keys)) == 6 and set(keys) == {t.key for t in pipeline.expand(load_config(cfg))}
+    assert after[: len(before)] == before  # what was there is kept as it was
+
+
+# --------------------------------------------------------------------------- reports
+
+
+def test_rebuild_report_from_results(tmp_path):
+    cfg = load_config(write(tmp_path, PLANNING))
+    pipeline.run(cfg, tmp_path / "out")
+    out = tmp_path / "out"
+    # merge an anticipation sweep into the same folder, then rebuild from results.jsonl
+    acfg = load_config(write(tmp_path, ANTICIPATION, "a.yaml"))
+    pipeline.run(acfg, out)
+    for f in ("summary.json", "summary.md"):
+        (out / f).unlink()
+    written = report.rebuild(out)
+    names = {p.name for p in written}
+    assert {"summary.json", "summary.md", "ratio_to_myopic.png", "execution_time.png", "anticipation.png"} <= names
+    for p in written:
+        assert p.exists() and p.stat().st_size > 0
+        if p.suffix == ".png":
+            assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["trials"] == 4 + 6
+    recs = [r for r in records(out) if r["kind"] == "anticipation"]
+    oracle = [e["scores"] for r in recs if r["cell"]["anticipator"]["plugin"] == "oracle" for e in r["experiments"]]
+    assert summary["kinds"]["anticipation"]["cells"]["anticipator=oracle(fallback=None)"]["miss_ratio"] == mean_scores(oracle)["miss_ratio"]
+    md = (out / "summary.md").read_text()
+    assert "## episodes" in md and "## anticipation" in md and "Markovian | 0.413" in md
+    assert "![ratio_to_myopic.png](ratio_to_myopic.png)" in md
+
+
+def test_aa_report_command(tmp_path, aa):
+    cfg = load_config(write(tmp_path, ANTICIPATION))
+    pipeline.run(cfg, tmp_path / "out")
+    (tmp_path / "out" / "anticipation.png").unlink(missing_ok=True)
+    out = aa("report", str(tmp_path / "out"))
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "out" / "anticipation.png").exists()
+    bad = aa("report", str(tmp_path / "nothing"))
+    assert bad.returncode == 2 and "no results.jsonl" in bad.stderr
