@@ -33,6 +33,8 @@ the rest of the routine with it, replans from where it is and continues.
 ``anticipations``     each answer with what really came next (``correct``, ``in_next``)
 ``interruptions``     prompt, revised tasks, plans before and after
 ``final_check``       task id -> does its goal hold in the final state
+``graph_check``       (executors that keep a world of their own, e.g. VirtualHome) task id -> did
+                      that world agree with the task's goal atoms it could check
 
 Executors mark a failure that replanning cannot fix (an action they do not know, bad
 arguments) with ``ExecutionResult.details["fault"]``; the task then fails at once.
@@ -94,6 +96,7 @@ class Episode:
         self.anticipations: list[dict] = []
         self.interruptions: list[dict] = []
         self.notes: list[str] = []
+        self.checked: dict[str, bool] = {}  # atom -> does the executor's own world agree (VirtualHome)
         self.error: str | None = None
         self.planning_time = 0.0
         self.replans = 0
@@ -251,6 +254,7 @@ class Episode:
         self.time += res.elapsed
         self.state = res.state
         self.notes += [f"task {tid}: {n}" for n in res.notes]
+        self.checked.update(res.details.get("checked") or {})
         return res
 
     # ------------------------------------------------------------------ interruptions
@@ -416,8 +420,19 @@ class Episode:
             "interruptions": self.interruptions,
             "final_check": final,
             "final_state": sorted(self.state.facts),
+            **({"graph_check": self._graph_check()} if self.checked else {}),
             "notes": self.notes,
         }
+
+
+    def _graph_check(self) -> dict[str, bool | None]:
+        """Task id -> whether the executor's world agreed with every goal atom it could check
+        (None: it checked none of them)."""
+        out: dict[str, bool | None] = {}
+        for t in self.tasks:
+            seen = [self.checked[a] for a in t["goal"] if a in self.checked]
+            out[t["task"]] = all(seen) if seen else None
+        return out
 
 
 def run_episode(setup, routine: list[str], history: list[list[str]], *, anticipate: bool, seed: int,

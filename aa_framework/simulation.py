@@ -296,6 +296,15 @@ class World:
         return None
 
 
+def step_done(env, trace: list, i: int, ts) -> bool:
+    """For executors: record executed step ``i`` in ``trace``, call the environment's
+    ``on_step`` and ``stop`` hooks; True when the executor must stop there (interrupted)."""
+    trace.append(ts)
+    if env.on_step is not None:
+        env.on_step(i, ts)
+    return env.stop is not None and bool(env.stop(i, ts))
+
+
 def _is_number(text: str) -> bool:
     try:
         float(text)

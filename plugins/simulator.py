@@ -20,7 +20,7 @@ import random
 from pydantic import BaseModel, ConfigDict, Field
 
 from aa_framework import ExecutionResult, PlanStep, State, TraceStep, hookimpl
-from aa_framework.simulation import StepError, World
+from aa_framework.simulation import StepError, World, step_done
 from aa_framework.world import Environment
 
 
@@ -73,11 +73,7 @@ class Simulator:
                 return result("failed", failed_step=i, error=error)
             facts = world.apply(facts, step, check=False)
             elapsed += duration
-            ts = TraceStep(step=done, start=start, duration=duration)
-            trace.append(ts)
-            if env.on_step is not None:
-                env.on_step(i, ts)
-            if env.stop is not None and env.stop(i, ts):
+            if step_done(env, trace, i, TraceStep(step=done, start=start, duration=duration)):
                 return result("interrupted")
         return result("completed")
 
