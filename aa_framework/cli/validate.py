@@ -28,14 +28,12 @@ def command(config: Path, overrides: tuple[str, ...]) -> None:
     except AAError as exc:
         problems.append(str(exc))
     if setup is not None:
-        problems += [f"domain {setup.domain.name}: {p}" for p in setup.domain.check()]
+        problems += setup.domain.check()
         try:
             trials = expand(cfg)
         except AAError as exc:
             problems.append(str(exc))
             trials = []
-        for problem in problems:
-            pass
         if not problems:
             click.echo(
                 f"ok: {config}: domain {setup.domain.name} ({len(setup.library)} tasks, scene {setup.scene.name}), "
