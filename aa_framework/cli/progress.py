@@ -48,12 +48,24 @@ class Progress:
             self._bar.update(self._task, status=text[:80])
 
     def interactive_step(self, cfg: Any):
-        """A step callback that asks for an interruption after each step."""
+        """A step callback that, after each executed step, asks whether to interrupt.
+
+        Reads from standard input (a terminal or a pipe); an empty line goes on, any other
+        line is the interruption prompt; at the end of input it stops asking."""
+        state = {"open": True}
+
         def ask(info: dict) -> str | None:
             self.step(info)
-            if not sys.stdin.isatty() and sys.stdin.closed:
+            if not state["open"] or not str(info.get("action", "")).startswith("("):  # only after a step
                 return None
-            text = click.prompt(f"[{info.get('action', '')}] interrupt (Enter to go on)", default="",
-                                show_default=False, err=True)
-            return text.strip() or None
+            click.echo(
+                f"[{info.get('mode', '')} task {info.get('task', '?')}/{info.get('tasks', '?')}, "
+                f"t={info.get('time', 0):.0f}s] {info.get('action', '')}", err=True,
+            )
+            line = sys.stdin.readline()
+            if not line:
+                state["open"] = False
+                return None
+            return line.strip() or None
+
         return ask

@@ -44,11 +44,12 @@ def command(config: Path, output: Path | None, overrides: tuple[str, ...], worke
     from .progress import Progress
 
     cfg = load_config(config, overrides)
-    show = _interactive() and not quiet
+    show = _interactive() and not quiet and not interactive
     with Progress(enabled=show) as progress:
         step_cb = progress.step if show else None
         if interactive:
             step_cb = progress.interactive_step(cfg)
+            workers = 1  # a person answers one episode at a time
         outcome = pipeline.run(cfg, output, workers=workers, on_trial=progress.trial, progress=step_cb)
     click.echo(
         f"{outcome.finished} trial(s) finished, {outcome.skipped} already done, "
