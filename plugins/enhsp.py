@@ -39,6 +39,11 @@ def jar() -> Path:
 
 
 class Enhsp:
+    """ENHSP (bundled by up-enhsp), a numeric planner; needs Java 17."""
+
+    FEATURES = {"STRIPS": True, "typing": True, "negative preconditions": True, "disjunctive preconditions": True,
+                "conditional effects": True, "action costs": True, "soft goals": True, "numeric fluents": True}
+
     class Options(BaseModel):
         model_config = ConfigDict(extra="forbid")
 

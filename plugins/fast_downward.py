@@ -67,6 +67,11 @@ def aliases() -> list[str]:
 
 
 class FastDownward:
+    """Fast Downward (bundled by up-fast-downward): any alias, portfolio or search string."""
+
+    FEATURES = {"STRIPS": True, "typing": True, "negative preconditions": True, "disjunctive preconditions": True,
+                "conditional effects": True, "action costs": True, "soft goals": True, "numeric fluents": False}
+
     class Options(BaseModel):
         model_config = ConfigDict(extra="forbid")
 

@@ -34,6 +34,8 @@ def _default_method() -> str:
 
 
 class LocalRunner:
+    """Trials in parallel on local processes (`workers`)."""
+
     class Options(BaseModel):
         model_config = ConfigDict(extra="forbid")
         workers: int = Field(1, ge=1, description="Trials run at once (processes).")

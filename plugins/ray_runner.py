@@ -25,6 +25,8 @@ def _apply(fn: Callable[[Any], Any], item: Any) -> Any:
 
 
 class RayRunner:
+    """Trials on a Ray cluster (extra: ray)."""
+
     class Options(BaseModel):
         model_config = ConfigDict(extra="forbid")
         address: str | None = Field(

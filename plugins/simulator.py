@@ -25,6 +25,8 @@ from aa_framework.world import Environment
 
 
 class Simulator:
+    """Applies each step to the PDDL state, checking preconditions; optional seeded noise."""
+
     class Options(BaseModel):
         model_config = ConfigDict(extra="forbid")
         failure_probability: float = Field(0.0, ge=0, le=1, description="Chance that a step fails.")

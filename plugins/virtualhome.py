@@ -302,6 +302,8 @@ class Session:
 
 
 class VirtualHome:
+    """Runs plans as VirtualHome programs on its evolving-graph simulator (extra: virtualhome)."""
+
     class Options(BaseModel):
         model_config = ConfigDict(extra="forbid")
         mapping: str = Field("virtualhome.yaml", description="The mapping file, relative to the domain folder.")

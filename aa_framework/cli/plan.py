@@ -45,4 +45,4 @@ def command(domain: Path, problem: Path, planner: str, config: str | None, time_
             click.echo(f"; {result.status.value}: {result.length} steps, cost {result.cost:g}, "
                        f"{result.planning_time:.2f} s ({result.engine} {result.configuration or ''})".rstrip())
     if not result.solved:
-        raise RunError(f"{result.engine or planner}: {result.status.value}" + (f": {result.message}" if result.message else ""))
+        raise RunError(result.message or f"{result.engine or planner}: {result.status.value}")

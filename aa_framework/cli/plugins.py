@@ -41,10 +41,11 @@ def command(as_json: bool) -> None:
         for r in reg.all():
             doc = (r.cls.__doc__ or "").strip().splitlines()
             table.add_row(r.kind, r.name, r.distribution, r.version, doc[0] if doc else "")
-        Console().print(table)
+        console = Console(width=None if Console().is_terminal else 120)
+        console.print(table)
         features = _feature_table(reg)
         if features is not None:
-            Console().print(features)
+            console.print(features)
     for regs in reg.conflicts():
         who = " and ".join(f"plugin {r.plugin!r} ({r.distribution})" for r in regs)
         click.echo(f"error: {regs[0].kind} {regs[0].name!r} is registered twice: by {who}", err=True)
@@ -63,11 +64,10 @@ def _feature_table(reg):
     feats = sorted({f for r in planners for f in getattr(r.cls, "FEATURES", {})})
     if not feats:
         return None
-    table = Table(title="planners and features")
-    table.add_column("planner")
-    for f in feats:
-        table.add_column(f)
+    table = Table(title="planners and the PDDL features they handle")
+    table.add_column("feature")
     for r in planners:
-        have = getattr(r.cls, "FEATURES", {})
-        table.add_row(r.name, *("yes" if have.get(f) else "no" for f in feats))
+        table.add_column(r.name)
+    for f in feats:
+        table.add_row(f, *("yes" if getattr(r.cls, "FEATURES", {}).get(f) else "no" for r in planners))
     return table
