@@ -411,10 +411,12 @@ class LLM:
         o = self.options
         extra = request.context is not None
         question = self.prompts.fill("question", horizon=request.horizon)
+        longest = max(len(s) for t in request.tasks for s in (t.id, t.name))
         messages = [base[0], {"role": "user", "content": base[1]["content"] + question}]
         schema = {
             "type": "object",
-            "properties": {"tasks": {"type": "array", "items": {"type": "string"}, "maxItems": request.horizon}},
+            "properties": {"tasks": {"type": "array", "items": {"type": "string", "maxLength": longest + 8},
+                                     "minItems": 1, "maxItems": request.horizon}},
             "required": ["tasks"],
         }
         max_tokens = o.max_tokens or 16 * request.horizon + 32
@@ -648,18 +650,33 @@ class _Stats:
 
 
 def worked_examples(request: AnticipationRequest, count: int = 2) -> list[tuple[list[str], list[str]]]:
-    """Two partial days and their expected continuations, shaped like ``request``: routines of
-    the domain's generator (seeded apart from any real day), cut after as many tasks as were
-    observed, continued for ``horizon`` tasks. Falls back to the history's routines."""
-    routines: list[list[str]] = []
+    """Two partial days and their expected continuations, shaped like ``request`` and
+    seeded apart from any real day. When today's tasks are each the first task of its
+    activity (the paper's anticipation prompts), an example does the same for other
+    activities and expects their remaining tasks; otherwise it cuts a routine of the
+    domain's generator after as many tasks as were observed (falling back to the earlier
+    days). Answers are cut to the horizon."""
+    lib = request.tasks
+    firsts = {ids[0]: name for name, ids in lib.activities.items() if ids}
+    observed = list(request.observed)
+    out: list[tuple[list[str], list[str]]] = []
+    if observed and all(t in firsts for t in observed) and len(set(observed)) == len(observed):
+        names = list(lib.activities)
+        k = min(len(observed), len(names))
+        for i in range(count):
+            chosen = random.Random(900_001 + i).sample(names, k)
+            chosen.sort(key=lambda a: (-lib.priorities.get(a, 0.0), names.index(a)))
+            rest = [t for a in chosen for t in lib.activities[a][1:]]
+            out.append(([lib.activities[a][0] for a in chosen], rest[: request.horizon]))
+        return out
     try:
         from aa_framework.routines import generate_routine
 
-        routines = [generate_routine(request.tasks, activities=3, seed=900_001 + i) for i in range(count)]
+        routines = [generate_routine(lib, activities=min(3, len(lib.activities)) or None, seed=900_001 + i)
+                    for i in range(count)]
     except Exception:  # no generator for this library: use earlier days
         routines = [list(day) for day in request.history[:count]]
-    cut = max(1, len(request.observed))
-    out = []
+    cut = max(1, len(observed))
     for r in routines:
         if len(r) > cut:
             out.append((r[:cut], r[cut: cut + request.horizon]))

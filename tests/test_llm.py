@@ -67,7 +67,7 @@ def test_prompt_follows_the_paper(make):
     assert 'Day 1: ["get_vegetable", "clean_vegetable", "collect_dirty_dishes", "cut_vegetable"]' in text
     assert "Example 1." in text and "Example 2." in text
     assert "Today is Monday, urgent meeting" in text
-    assert text.rstrip().endswith("holding at most 3 task ids.")
+    assert text.rstrip().endswith("at most 3 ids from the known tasks.")
     assert body["messages"][0]["role"] == "system"
     assert body["response_format"]["type"] in ("json_object", "json_schema")
 
@@ -291,3 +291,22 @@ def test_local_model_plain_prompt_is_bounded(tmp_path):
 def test_unknown_local_model_is_bad_input():
     with pytest.raises(BadInput, match="unknown local model 'gpt-9'"):
         LLM(LLM.Options(model="local/gpt-9"))
+
+
+@pytest.mark.parametrize("provider", ["openai", "anthropic", "azure", "ollama", "vllm"])
+def test_provider_configs_build_the_default_pipeline(provider, monkeypatch):
+    from aa_framework.config import load_config
+    from aa_framework.setup import build
+
+    from conftest import ROOT
+
+    for var in ("OPENAI_API_KEY", "ANTHROPIC_API_KEY", "AZURE_API_KEY", "VLLM_API_KEY"):
+        monkeypatch.setenv(var, "sk-placeholder")
+    cfg = load_config(ROOT / "configs" / "providers" / f"{provider}.yaml")
+    default = load_config(ROOT / "configs" / "default.yaml")
+    setup = build(cfg)
+    assert setup.anticipator.options.model.split("/")[0] in ("openai", "anthropic", "azure", "ollama", "hosted_vllm")
+    differs = {k for k, v in cfg.anticipator.options.items() if default.anticipator.options.get(k) != v}
+    assert differs <= {"model", "api_base", "api_key_env", "api_version"}
+    mine = cfg.model_dump(exclude={"anticipator", "output", "source"})
+    assert mine == default.model_dump(exclude={"anticipator", "output", "source"})

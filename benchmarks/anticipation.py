@@ -1,0 +1,152 @@
+"""Anticipation benchmark: the paper's Table I prompts, per anticipator setting.
+
+Each prompt is one case of the paper's anticipation experiment (aa_framework.experiments.
+anticipation_case: three activities picked at random, their first tasks observed, their
+remaining tasks the truth) with two earlier days in the prompt. Every setting sees the
+same cases. It reports the paper's measures (aa_framework.metrics.anticipation_scores),
+what the llm anticipator dropped (hallucinated names, repeats), how often it gave up
+(the pipeline would then ask markov), and the wall-clock seconds per anticipation.
+
+    .venv/bin/python benchmarks/anticipation.py                       # local/smollm2, 30 prompts
+    .venv/bin/python benchmarks/anticipation.py --prompts 10 --horizon 3
+    .venv/bin/python benchmarks/anticipation.py --model openai/gpt-4o --settings plain,order
+    .venv/bin/python benchmarks/anticipation.py --replay 500          # the cache-replay target
+
+Latency runs with the response cache off (``--cache`` turns it on); ``--replay N`` runs N
+prompts twice with the cache on and times the second pass. Results go to stdout as a
+Markdown table and, with ``--json FILE``, as JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import tempfile
+import time
+
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+
+from aa_framework import AnticipationFailed, AnticipationRequest  # noqa: E402
+from aa_framework.experiments import anticipation_case  # noqa: E402
+from aa_framework.metrics import anticipation_scores, mean_scores  # noqa: E402
+from aa_framework.registry import registry  # noqa: E402
+
+SETTINGS = {
+    "plain": {"constrain": "none", "examples": False},
+    "plain+examples": {"constrain": "none", "examples": True},
+    "order": {"constrain": "order", "examples": False},
+    "order+examples": {"constrain": "order", "examples": True},
+}
+
+
+def cases(domain, n: int, seed: int, horizon: int | None) -> list[tuple[dict, AnticipationRequest]]:
+    lib = domain.tasks()
+    out = []
+    for i in range(n):
+        case = anticipation_case(lib, 3, seed + i)
+        history = domain.history(2, seed + i)
+        truth = case["truth"] if horizon is None else case["truth"][:horizon]
+        req = AnticipationRequest(observed=case["observed"], horizon=len(truth), tasks=lib,
+                                  history=history, seed=seed + i, future=truth)
+        out.append((case | {"truth": truth}, req))
+    return out
+
+
+def run(anticipator, items, activities) -> dict:
+    rows, seconds, failed, hallucinated, dropped, calls, prompt_tokens = [], [], 0, 0, 0, 0, 0
+    for case, req in items:
+        started = time.perf_counter()
+        try:
+            ans = anticipator.anticipate(req)
+            predicted = ans.tasks
+            hallucinated += len(ans.hallucinated)
+            dropped += ans.repeats
+            calls += ans.usage.get("calls", 0)
+            prompt_tokens += ans.usage.get("prompt_tokens", 0)
+        except AnticipationFailed:
+            failed += 1
+            predicted = []  # scored as anticipating nothing (the pipeline would ask markov)
+        seconds.append(time.perf_counter() - started)
+        rows.append(anticipation_scores(predicted, case["truth"], activities))
+    n = len(items)
+    return {
+        **mean_scores(rows),
+        "gave_up": failed / n,
+        "hallucinated": hallucinated / n,
+        "dropped_repeats": dropped / n,
+        "calls": calls / n,
+        "prompt_tokens": prompt_tokens / n,
+        "seconds_mean": statistics.mean(seconds),
+        "seconds_median": statistics.median(seconds),
+        "seconds_max": max(seconds),
+    }
+
+
+def table(results: dict[str, dict]) -> str:
+    cols = ["miss_ratio", "poc", "krcc", "incorrect", "repeats", "success", "gave_up", "hallucinated",
+            "dropped_repeats", "calls", "seconds_median", "seconds_max"]
+    lines = ["| setting | " + " | ".join(cols) + " |", "|---" * (len(cols) + 1) + "|"]
+    for name, r in results.items():
+        cells = [("-" if r.get(c) is None else f"{r[c]:.3f}") for c in cols]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--model", default="local/smollm2")
+    ap.add_argument("--prompts", type=int, default=30)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--horizon", type=int, default=None, help="cut the truth to this many tasks (default: all)")
+    ap.add_argument("--settings", default="plain,plain+examples,order,order+examples")
+    ap.add_argument("--no-markov", action="store_true", help="skip the markov reference row")
+    ap.add_argument("--cache", action="store_true", help="use the response cache (latency then measures it)")
+    ap.add_argument("--replay", type=int, default=0, help="time a cached replay of N prompts instead")
+    ap.add_argument("--retries", type=int, default=2, help="the llm anticipator's re-asks (its default: 2)")
+    ap.add_argument("--json", default=None)
+    args = ap.parse_args()
+
+    reg = registry()
+    domain = reg.build("domain", "household", {})
+    acts = domain.tasks().activities
+
+    if args.replay:
+        items = cases(domain, args.replay, args.seed, args.horizon)
+        with tempfile.TemporaryDirectory() as cache_dir:
+            opts = {"model": args.model, "cache": True, "cache_dir": cache_dir, **SETTINGS["order"]}
+            llm = reg.build("anticipator", "llm", opts)
+            t0 = time.perf_counter()
+            first = llm.anticipate_many([r for _, r in items])
+            t1 = time.perf_counter()
+            again = reg.build("anticipator", "llm", opts).anticipate_many([r for _, r in items])
+            t2 = time.perf_counter()
+        same = all(getattr(a, "tasks", None) == getattr(b, "tasks", None) for a, b in zip(first, again))
+        print(f"{args.replay} prompts ({args.model}): first pass {t1 - t0:.1f} s, cached replay {t2 - t1:.2f} s, "
+              f"same answers: {same}")
+        return 0
+
+    items = cases(domain, args.prompts, args.seed, args.horizon)
+    results: dict[str, dict] = {}
+    for name in args.settings.split(","):
+        opts = {"model": args.model, "cache": args.cache, "retries": args.retries, **SETTINGS[name]}
+        llm = reg.build("anticipator", "llm", opts)
+        results[f"{args.model} {name}"] = run(llm, items, acts)
+        print(f"done: {name}", file=sys.stderr, flush=True)
+    if not args.no_markov:
+        results["markov (100 routines)"] = run(reg.build("anticipator", "markov", {}), items, acts)
+    horizon = "all remaining tasks" if args.horizon is None else f"at most {args.horizon} tasks"
+    print(f"{args.prompts} prompts, seed {args.seed}, horizon: {horizon}, retries {args.retries}, "
+          f"load average {os.getloadavg()[0]:.1f}\n")
+    print(table(results))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"args": vars(args), "results": results}, f, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
