@@ -423,11 +423,34 @@ def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float 
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
+    """SIGKILL the engine's whole process group and wait until none of it is left running
+    (a killed grandchild, such as FD's search, may take a moment to go)."""
     try:
         os.killpg(proc.pid, signal.SIGKILL)
     except (ProcessLookupError, PermissionError):
         pass
     proc.wait()
+    deadline = time.monotonic() + 5.0
+    while _group_members(proc.pid) and time.monotonic() < deadline:
+        time.sleep(0.01)
+
+
+def _group_members(pgid: int) -> list[int]:
+    """Live (not zombie) processes of the process group ``pgid``, from /proc (Linux)."""
+    members = []
+    try:
+        entries = os.listdir("/proc")
+    except OSError:
+        return members
+    for entry in entries:
+        if entry.isdigit():
+            try:
+                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+            except (OSError, IndexError):
+                continue
+            if int(fields[2]) == pgid and fields[0] != "Z":
+                members.append(int(entry))
+    return members
 
 
 def tail(text: str, lines: int = 60) -> str:
