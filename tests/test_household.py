@@ -266,6 +266,88 @@ def test_one_hand_means_one_thing_at_a_time(household):
         assert sum(1 for f in facts if f.startswith("(holding ")) <= 1
 
 
+def _steps(text: str) -> list[PlanStep]:
+    return parse_plan("\n".join(f"({line})" for line in text.strip().splitlines()))
+
+
+def test_a_machine_run_counts_for_what_was_inside(household):
+    """Run the washing machine means the collected clothes are washed: running it with the
+    towel alone, then loading the rest, does not tick the task off; a full load does."""
+    scene = household.scene("default")
+    world = World(household.pddl(), scene)
+    goal = household.goal_of(["run_washing_machine"])
+    towel_only = _steps("""
+        go bedroom kitchen
+        pick-up towel counter left kitchen
+        go kitchen pantry
+        load-washer towel washing-machine left pantry
+        run-machine washing-machine towel pantry
+        unload-washer towel washing-machine left pantry
+        reset-machine washing-machine pantry
+        go pantry bedroom
+        put-down towel laundry-basket left bedroom
+        pick-up shirt bed right bedroom
+        pick-up trousers bed left bedroom
+        go bedroom pantry
+        load-washer shirt washing-machine right pantry
+        load-washer trousers washing-machine left pantry""")
+    facts = scene.state().facts
+    for step in towel_only:
+        facts = world.apply(facts, step)
+    assert household.goal_of(["load_washing_machine"])[0] in facts  # everything was put in...
+    assert not State(facts=facts).holds(goal)  # ...but the shirt and trousers were not washed
+    assert State(facts=facts).missing(goal) == ["(ran-with shirt washing-machine)", "(ran-with trousers washing-machine)"]
+    # a full load, started once: each thing inside is confirmed in the running cycle
+    facts = household.scene("default").state().facts
+    _, cost = replay(household, scene, facts, [*_steps("""
+        pick-up shirt bed right bedroom
+        pick-up trousers bed left bedroom
+        go bedroom kitchen
+        go kitchen pantry
+        load-washer shirt washing-machine right pantry
+        load-washer trousers washing-machine left pantry
+        go pantry kitchen
+        pick-up towel counter left kitchen
+        go kitchen pantry
+        load-washer towel washing-machine left pantry
+        run-machine washing-machine towel pantry
+        run-machine washing-machine shirt pantry
+        run-machine washing-machine trousers pantry""")], goal)
+    assert cost == 60 + 80 + 80 + 80 + 3 * 5 + 3 * 10 + 3 * 5
+
+
+def test_nothing_is_mixed_into_a_baked_cake(household):
+    """Bake in the oven means the batter with its ingredients is baked: once the pan has been
+    baked nothing more goes in, so a plan cannot bake a part of the batter and add the rest."""
+    scene = household.scene("default")
+    world = World(household.pddl(), scene)
+    facts = scene.state().facts
+    for step in _steps("""
+        go bedroom kitchen
+        pick-up eggs fridge left kitchen
+        put-down eggs counter left kitchen
+        pick-up baking-pan cupboard right kitchen
+        put-down baking-pan counter right kitchen
+        mix-in eggs baking-pan counter kitchen
+        preheat-oven oven kitchen
+        pick-up baking-pan counter right kitchen
+        put-down baking-pan oven right kitchen
+        bake baking-pan oven kitchen
+        pick-up baking-pan oven right kitchen
+        put-down baking-pan counter right kitchen
+        go kitchen pantry
+        pick-up sugar pantry-shelf left pantry
+        go pantry kitchen
+        put-down sugar counter left kitchen"""):
+        facts = world.apply(facts, step)
+    with pytest.raises(Exception, match="baked"):
+        world.apply(facts, PlanStep(action="mix-in", args=["sugar", "baking-pan", "counter", "kitchen"]))
+    goal = household.goal_of(["bake"])
+    assert not State(facts=facts).holds(goal)
+    for t in ("bake", "serve_cake"):  # both name the batter's ingredients
+        assert set(household.goal_of(["pour_batter"])) <= set(household.goal_of([t]))
+
+
 # ----------------------------------------------------------------------------- routines
 
 

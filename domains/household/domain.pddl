@@ -7,7 +7,7 @@
 ; - an item is either at one receptacle, held in one hand, on a plate, or used up;
 ; - task completion is recorded by facts that nothing deletes ("sticky" facts:
 ;   placed, picked-up, stored, rinsed, chopped, cooked, served, leftovers-stored,
-;   laundered, dried, ironed, folded, ran, dusted, vacuumed, grass-cut,
+;   laundered, dried, ironed, folded, ran-with, dusted, vacuumed, grass-cut,
 ;   plants-watered, mixed-in, baked, cake-served, laptop-ready, laid-out), so the
 ;   goal of any set of tasks is the conjunction of their goals;
 ; - machines (clothes-washer, clothes-dryer, dish-washer) are loaded while idle, run, unloaded, and
@@ -77,7 +77,7 @@
     (dried ?g - garment)
     (ironed ?g - garment)
     (folded ?g - garment)
-    (ran ?m - machine)
+    (ran-with ?o - item ?m - machine)   ; ?o was inside ?m during a cycle
     (dusted ?r - receptacle)
     (vacuumed ?l - room)
     (grass-cut ?l - room)
@@ -141,31 +141,36 @@
     :effect (and (not (holding ?h ?d)) (free ?h) (at ?d ?m) (placed ?d ?m)
                  (increase (total-cost) 8)))
 
-  ; the agent starts a machine with something in it; the machine runs on its own
+  ; the agent starts a machine with ?o in it (the machine then runs on its own), or, when
+  ; it is already running, checks that ?o is in this cycle: since loading needs an idle
+  ; machine, whatever is inside a running machine went in before it started.
+  ; (ran-with ?o ?m) records that ?o was washed (dried...) in a cycle of ?m; a load of n
+  ; things costs n presses.
   (:action run-machine
     :parameters (?m - machine ?o - item ?l - room)
-    :precondition (and (agent-at ?l) (in-room ?m ?l) (at ?o ?m) (idle ?m))
-    :effect (and (not (idle ?m)) (ran ?m)
-                 (increase (total-cost) 15)))
+    :precondition (and (agent-at ?l) (in-room ?m ?l) (at ?o ?m))
+    :effect (and (not (idle ?m)) (ran-with ?o ?m)
+                 (increase (total-cost) 5)))
 
   (:action unload-washer
     :parameters (?g - garment ?m - clothes-washer ?h - hand ?l - room)
     :precondition (and (agent-at ?l) (in-room ?m ?l) (at ?g ?m) (not (idle ?m)) (free ?h))
     :effect (and (not (at ?g ?m)) (not (free ?h)) (holding ?h ?g)
-                 (not (dirty ?g)) (not (ready ?g)) (wet ?g) (laundered ?g)
+                 (not (dirty ?g)) (not (ready ?g)) (wet ?g) (laundered ?g) (ran-with ?g ?m)
                  (increase (total-cost) 10)))
 
   (:action unload-dryer
     :parameters (?g - garment ?m - clothes-dryer ?h - hand ?l - room)
     :precondition (and (agent-at ?l) (in-room ?m ?l) (at ?g ?m) (not (idle ?m)) (free ?h))
     :effect (and (not (at ?g ?m)) (not (free ?h)) (holding ?h ?g)
-                 (not (wet ?g)) (dried ?g)
+                 (not (wet ?g)) (dried ?g) (ran-with ?g ?m)
                  (increase (total-cost) 10)))
 
   (:action unload-dishwasher
     :parameters (?d - dish ?m - dish-washer ?h - hand ?l - room)
     :precondition (and (agent-at ?l) (in-room ?m ?l) (at ?d ?m) (not (idle ?m)) (free ?h))
     :effect (and (not (at ?d ?m)) (not (free ?h)) (holding ?h ?d) (not (dirty ?d)) (ready ?d)
+                 (ran-with ?d ?m)
                  (increase (total-cost) 8)))
 
   ; open the door after a cycle, ready for the next load
@@ -285,11 +290,13 @@
     :precondition (and (agent-at ?l) (in-room ?r ?l) (is-oven ?r))
     :effect (and (preheated ?r) (increase (total-cost) 10)))
 
-  ; an ingredient on the worktop goes into the pan there (and is used up)
+  ; an ingredient on the worktop goes into the pan there (and is used up); not into a cake
+  ; that is already baked (the Bake task's goal names the ingredients, so a plan mixes
+  ; them all in first)
   (:action mix-in
     :parameters (?i - ingredient ?p - cookware ?r - furniture ?l - room)
     :precondition (and (agent-at ?l) (in-room ?r ?l) (worktop ?r) (at ?i ?r) (at ?p ?r)
-                       (for-baking ?p))
+                       (for-baking ?p) (not (baked ?p)))
     :effect (and (not (at ?i ?r)) (mixed-in ?i ?p) (has-batter ?p)
                  (increase (total-cost) 30)))
 

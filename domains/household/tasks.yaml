@@ -39,14 +39,14 @@ activities:
       - id: run_washing_machine
         name: Run the washing machine
         agent_busy: false
-        goal: ["(ran washing-machine)"]
+        goal: ["(ran-with shirt washing-machine)", "(ran-with trousers washing-machine)", "(ran-with towel washing-machine)"]
       - id: collect_clean_clothes
         name: Collect clean clothes
         goal: ["(laundered shirt)", "(laundered trousers)", "(laundered towel)"]
       - id: dry_clothes
         name: Dry the clean clothes
         agent_busy: false
-        goal: ["(placed shirt dryer)", "(placed trousers dryer)", "(placed towel dryer)", "(ran dryer)"]
+        goal: ["(ran-with shirt dryer)", "(ran-with trousers dryer)", "(ran-with towel dryer)"]
       - id: iron_clothes
         name: Iron the dry clothes
         goal: ["(ironed shirt)", "(ironed trousers)", "(ironed towel)"]
@@ -87,7 +87,7 @@ activities:
       - id: run_dishwasher
         name: Run the dishwasher
         agent_busy: false
-        goal: ["(ran dishwasher)"]
+        goal: ["(ran-with bowl dishwasher)", "(ran-with cup dishwasher)"]
       - id: put_away_dishes
         name: Put away the clean dishes
         goal: ["(stored bowl)", "(stored cup)"]
@@ -119,10 +119,10 @@ activities:
       - id: bake
         name: Bake in the oven
         agent_busy: false
-        goal: ["(baked baking-pan)"]
+        goal: ["(mixed-in flour baking-pan)", "(mixed-in eggs baking-pan)", "(mixed-in sugar baking-pan)", "(baked baking-pan)"]
       - id: serve_cake
         name: Serve cake
-        goal: ["(cake-served baking-pan)"]
+        goal: ["(mixed-in flour baking-pan)", "(mixed-in eggs baking-pan)", "(mixed-in sugar baking-pan)", "(cake-served baking-pan)"]
 extra:
   - id: set_up_laptop
     name: Set up the laptop
