@@ -394,8 +394,8 @@ def paired_ratios(records: list[dict]) -> list[dict]:
             continue
         group = cell_name(r.get("cell", {}), [HORIZON_KEY])
         m = r.get("myopic") or myopic.get((group, r.get("repetition")))
-        if not m:
-            continue
+        if not m or a.get("status") != "ok" or m.get("status") != "ok":
+            continue  # a pair is compared only when both runs did every task
         out.append({"group": group, "horizon": h, "repetition": r.get("repetition"),
                     "execution_time": _ratio(a, m, "execution_time"), "plan_length": _ratio(a, m, "plan_length")})
     return out
@@ -416,12 +416,12 @@ def summarise_episodes(records: list[dict]) -> tuple[dict, str]:
     ratios = paired_ratios(records)
     rows: list[dict] = []
     for (group, h), recs in sorted(cells.items(), key=lambda kv: (kv[0][0], kv[0][1] if kv[0][1] is not None else -1)):
-        eps = [r.get("anticipating") or r.get("myopic") for r in recs]
-        eps = [e for e in eps if e]
+        every = [e for e in (r.get("anticipating") or r.get("myopic") for r in recs) if e]
+        eps = [e for e in every if e.get("status") == "ok"]  # means over the episodes that did every task
         mine = [x for x in ratios if x["group"] == group and x["horizon"] == h]
         row = {
             "group": group, "horizon": h, "trials": len(recs),
-            "ok": sum(1 for e in eps if e.get("status") == "ok"),
+            "ok": len(eps),
             "plan_length": _mean(e.get("plan_length") for e in eps),
             "execution_time": _mean(e.get("execution_time") for e in eps),
             "planning_time": _mean(e.get("planning_time") for e in eps),
@@ -436,17 +436,19 @@ def summarise_episodes(records: list[dict]) -> tuple[dict, str]:
             row["paper_name"] = paper["name"]
         rows.append(row)
     lines = ["| cell | anticipated | trials (ok) | plan length | execution time (s) | planning time (s) "
-             "| ratio exe. time | ratio plan length | paper plan length | paper exe. time |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| ratio exe. time | ratio plan length | pairs | paper plan length | paper exe. time |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         h = row["horizon"]
         lines.append(
             f"| {row['group']} | {'0 (myopic)' if h == 0 else _fmt(h)} | {row['trials']} ({row['ok']}) | "
             f"{_fmt(row['plan_length'], 1)} | {_fmt(row['execution_time'], 0)} | {_fmt(row['planning_time'], 2)} | "
-            f"{_fmt(row['ratio_execution_time'])} | {_fmt(row['ratio_plan_length'])} | "
+            f"{_fmt(row['ratio_execution_time'])} | {_fmt(row['ratio_plan_length'])} | {row['paired'] if h else ''} | "
             f"{_fmt(row.get('paper_plan_length'))} | {_fmt(row.get('paper_execution_time'))} |"
         )
-    lines += ["", f"Ratios: each trial against its own myopic run (paired by repetition), then averaged. "
+    lines += ["", "Means over the episodes that did every task (ok). "
+              "Ratios: each trial against its own myopic run (paired by repetition; pairs where either run "
+              "failed a task are left out), then averaged. "
               f"The paper's Fig. 5: {PAPER_FIG_5}."]
     return {"cells": rows, "ratios": ratios, "paper": {str(k): v for k, v in PAPER_TABLE_3.items()}}, "\n".join(lines) + "\n"
 
