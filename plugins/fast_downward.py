@@ -14,7 +14,8 @@ Options::
     planner: {plugin: fast-downward, search: "astar(blind())", optimal: true}
 
 ``config`` is any FD alias or portfolio (the paper's ``seq-sat-fd-autotune-1``,
-``seq-sat-fd-autotune-2``, ``seq-sat-lama-2011``; also ``lama-first``, ``seq-opt-lmcut``...);
+``seq-sat-fd-autotune-2``, ``seq-sat-lama-2011``; also ``lama-first``, ``seq-opt-lmcut``...),
+or one of this plugin's own one-shot configurations (:data:`CONFIGS`: ``lama-cost-first``);
 ``search`` a raw search string instead.
 """
 
@@ -36,6 +37,17 @@ from aa_framework.planning import compile_soft_goals, finish, limit_seconds, par
 ENGINE = "fast-downward"
 DEFAULT_ALIAS = "seq-sat-lama-2011"
 GRACE = 1.5  # seconds past the limit before the process group is killed
+
+# One-shot configurations of this plugin, by name, beside FD's aliases. ``lama-cost-first`` is
+# LAMA 2011's first cost-sensitive iteration run on its own: lazy weighted A* (w = 5) on the FF
+# and landmark-sum heuristics with costs + 1 and preferred operators. ``lama-first`` (FD's
+# alias) is LAMA's unit-cost first iteration, fast but blind to action costs; this one plans
+# for cost and stops at its first plan (docs/performance.md has the figures).
+_LAMA_PLUSONE = ("let(hlm, eval_modify_costs(landmark_sum(lm_reasonable_orders_hps(lm_rhw()),pref=true),"
+                 "cost_type=plusone),let(hff, eval_modify_costs(ff(),cost_type=plusone),")
+CONFIGS = {
+    "lama-cost-first": _LAMA_PLUSONE + "lazy_wastar([hff,hlm],preferred=[hff,hlm],w=5)))",
+}
 
 # https://www.fast-downward.org/ExitCodes
 _UNSOLVABLE = {10: "proven unsolvable (translator)", 11: "proven unsolvable (search)",
@@ -88,8 +100,9 @@ class FastDownward:
         @field_validator("config")
         @classmethod
         def _known_alias(cls, value: str | None) -> str | None:
-            if value is not None and value not in aliases():
-                raise ValueError(f"unknown Fast Downward alias {value!r} (known: {', '.join(aliases())})")
+            if value is not None and value not in aliases() and value not in CONFIGS:
+                known = ", ".join(sorted([*aliases(), *CONFIGS]))
+                raise ValueError(f"unknown Fast Downward alias {value!r} (known: {known})")
             return value
 
         @model_validator(mode="after")
@@ -122,13 +135,14 @@ class FastDownward:
         if o.memory_limit:
             cmd += ["--overall-memory-limit", o.memory_limit]
         cmd += ["--plan-file", "sas_plan"]
-        if not o.search:
+        search = o.search or CONFIGS.get(self.configuration)
+        if not search:
             cmd += ["--alias", self.configuration]
         cmd += [domain, problem]
         if o.translate_options:
             cmd += ["--translate-options", *o.translate_options]
-        if o.search:
-            cmd += (["--search-options"] if o.translate_options else []) + ["--search", o.search]
+        if search:
+            cmd += (["--search-options"] if o.translate_options else []) + ["--search", search]
         return cmd
 
     def solve(self, problem: PlanningProblem, time_limit: float) -> PlanResult:

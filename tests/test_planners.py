@@ -14,7 +14,7 @@ from aa_framework import planning
 from aa_framework.registry import registry
 
 PDDL = Path(__file__).parent / "pddl"
-FD_CONFIGS = ["seq-sat-fd-autotune-1", "seq-sat-fd-autotune-2", "seq-sat-lama-2011", "lama-first", "seq-opt-lmcut"]
+FD_CONFIGS = ["seq-sat-fd-autotune-1", "seq-sat-fd-autotune-2", "seq-sat-lama-2011", "lama-first", "lama-cost-first", "seq-opt-lmcut"]
 ODD = {  # name -> (domain, problem): legal PDDL with features unified-planning's reader or planners trip on
     "kitchen": ("kitchen-domain", "kitchen-easy"),  # action costs from static travel times
     "same-name": ("samename-domain", "samename-problem"),  # action and predicate share a name
