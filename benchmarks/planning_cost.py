@@ -81,7 +81,8 @@ def main(argv: list[str] | None = None) -> int:
                     vs_first.append(r["cost"] / first["cost"])
             walls = [r["wall"] for r in ok]
             print(f"| {label} | {k} | {len(rs)} | {len(ok)} | {statistics.median(walls):.2f} | {max(walls):.2f} | "
-                  f"{statistics.mean(ratios):.3f} | {len(ratios)} | {statistics.mean(vs_first):.3f} |" if ok else
+                  f"{statistics.mean(ratios) if ratios else float('nan'):.3f} | {len(ratios)} | "
+                  f"{statistics.mean(vs_first) if vs_first else float('nan'):.3f} |" if ok else
                   f"| {label} | {k} | {len(rs)} | 0 | - | - | - | 0 | - |")
     return 0
 
