@@ -23,7 +23,7 @@ anticipator:
 
 planner:
   plugin: fast-downward
-  config: lama-first      # the first plan LAMA finds; the paper's anytime configs are in configs/paper/
+  config: lama-cost-first # LAMA 2011's first cost-aware search, to its first plan (docs/performance.md)
   time_limit: 30
 
 executor: {plugin: simulator}
