@@ -22,7 +22,7 @@ anticipator:
 
 planner:
   plugin: fast-downward
-  config: lama-first
+  config: lama-cost-first
   time_limit: 30
 
 executor: {plugin: simulator}
