@@ -10,6 +10,7 @@ config are relative to the config file.
 from __future__ import annotations
 
 import hashlib
+import os
 import json
 from pathlib import Path
 from typing import Any, Literal
@@ -161,7 +162,7 @@ class Config(Section):
 
     def resolve(self, path: str) -> Path:
         p = Path(path).expanduser()
-        return p if p.is_absolute() else (self.base_dir() / p)
+        return Path(os.path.normpath(p if p.is_absolute() else self.base_dir() / p))
 
     def routine_spec(self) -> RoutineSpec:
         if isinstance(self.routine, list):
