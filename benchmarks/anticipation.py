@@ -8,9 +8,9 @@ what the llm anticipator dropped (hallucinated names, repeats), how often it gav
 (the pipeline would then ask markov), and the wall-clock seconds per anticipation.
 
     .venv/bin/python benchmarks/anticipation.py                       # local/smollm2, 30 prompts
-    .venv/bin/python benchmarks/anticipation.py --prompts 10 --horizon 3
+    .venv/bin/python benchmarks/anticipation.py --episode                # latency per anticipation, one day
     .venv/bin/python benchmarks/anticipation.py --model openai/gpt-4o --settings plain,order
-    .venv/bin/python benchmarks/anticipation.py --replay 500          # the cache-replay target
+    .venv/bin/python benchmarks/anticipation.py --replay 500 --scripted   # the cache-replay target
 
 Latency runs with the response cache off (``--cache`` turns it on); ``--replay N`` runs N
 prompts twice with the cache on and times the second pass. Results go to stdout as a
@@ -56,7 +56,7 @@ def cases(domain, n: int, seed: int, horizon: int | None) -> list[tuple[dict, An
     return out
 
 
-def run(anticipator, items, activities) -> dict:
+def run(anticipator, items, activities, label: str = "") -> dict:
     rows, seconds, failed, hallucinated, dropped, calls, prompt_tokens = [], [], 0, 0, 0, 0, 0
     for case, req in items:
         started = time.perf_counter()
@@ -72,6 +72,9 @@ def run(anticipator, items, activities) -> dict:
             predicted = []  # scored as anticipating nothing (the pipeline would ask markov)
         seconds.append(time.perf_counter() - started)
         rows.append(anticipation_scores(predicted, case["truth"], activities))
+        if label:
+            print(f"{label} {len(rows)}/{len(items)}: {seconds[-1]:.1f} s, miss {rows[-1]['miss_ratio']:.2f}",
+                  file=sys.stderr, flush=True)
     n = len(items)
     return {
         **mean_scores(rows),
@@ -96,6 +99,71 @@ def table(results: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
+def replay(reg, domain, args) -> int:
+    """Answer N prompts, then answer them again from the response cache, and time both.
+    ``--scripted`` answers the first pass with the tests' scripted HTTP server (a model that
+    always takes the first allowed task) instead of a real model, since only the replay is timed."""
+    items = cases(domain, args.replay, args.seed, args.horizon)
+    requests = [r for _, r in items]
+    server = None
+    opts: dict = {"model": args.model, "concurrency": 8, **SETTINGS["order+examples"]}
+    if args.scripted:
+        sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
+        from llm_server import ScriptedServer
+
+        def first_allowed(body):
+            enum = body["response_format"]["json_schema"]["schema"]["properties"]["task"]["enum"]
+            return {"content": json.dumps({"task": enum[0]})}
+
+        server = ScriptedServer(first_allowed).__enter__()
+        os.environ["AA_BENCH_KEY"] = "sk-benchmark"
+        opts.update(model="openai/scripted", api_base=server.url, api_key_env="AA_BENCH_KEY", structured="schema")
+    try:
+        with tempfile.TemporaryDirectory() as cache_dir:
+            opts.update(cache=True, cache_dir=cache_dir)
+            t0 = time.perf_counter()
+            first = reg.build("anticipator", "llm", opts).anticipate_many(requests)
+            t1 = time.perf_counter()
+            calls = server.calls if server else None
+            again = reg.build("anticipator", "llm", opts).anticipate_many(requests)
+            t2 = time.perf_counter()
+            files = sum(len(os.listdir(os.path.join(cache_dir, d))) for d in os.listdir(cache_dir))
+    finally:
+        if server:
+            server.__exit__(None, None, None)
+    same = all(getattr(a, "tasks", None) == getattr(b, "tasks", None) for a, b in zip(first, again))
+    new_calls = (server.calls - calls) if server else "?"
+    print(f"{args.replay} prompts ({opts['model']}, constrain order): first pass {t1 - t0:.1f} s, "
+          f"{files} cached responses; replay from the cache {t2 - t1:.2f} s, {new_calls} new calls, "
+          f"same answers: {same}")
+    return 0
+
+
+def episode(reg, domain, args) -> int:
+    """Latency as the pipeline sees it: one day (3 activities), the same two earlier days,
+    an anticipation of ``--horizon`` (default 3) tasks after each observed prefix."""
+    lib = domain.tasks()
+    day = domain.routine(activities=3, seed=args.seed)
+    history = domain.history(2, args.seed)
+    horizon = args.horizon or 3
+    llm = reg.build("anticipator", "llm", {"model": args.model, "cache": False, "examples": True,
+                                            "constrain": "order", "retries": args.retries})
+    seconds, calls = [], []
+    for k in range(1, len(day)):
+        req = AnticipationRequest(observed=day[:k], horizon=horizon, tasks=lib, history=history, seed=args.seed)
+        started = time.perf_counter()
+        ans = llm.anticipate(req)
+        seconds.append(time.perf_counter() - started)
+        calls.append(ans.usage.get("calls", 0))
+        print(f"{k} observed: {seconds[-1]:.2f} s, {ans.usage.get('prompt_tokens')} prompt tokens, {ans.tasks}",
+              file=sys.stderr, flush=True)
+    print(f"{args.model}, one day of {len(day)} tasks, horizon {horizon}, {len(seconds)} anticipations: "
+          f"first {seconds[0]:.2f} s (cold prompt), median {statistics.median(seconds):.2f} s, "
+          f"max {max(seconds):.2f} s, {statistics.mean(calls):.1f} calls each; "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--model", default="local/smollm2")
@@ -107,6 +175,8 @@ def main() -> int:
     ap.add_argument("--cache", action="store_true", help="use the response cache (latency then measures it)")
     ap.add_argument("--replay", type=int, default=0, help="time a cached replay of N prompts instead")
     ap.add_argument("--retries", type=int, default=2, help="the llm anticipator's re-asks (its default: 2)")
+    ap.add_argument("--episode", action="store_true", help="latency over one day, as the pipeline asks")
+    ap.add_argument("--scripted", action="store_true", help="with --replay: a scripted HTTP server as the model")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
 
@@ -115,27 +185,16 @@ def main() -> int:
     acts = domain.tasks().activities
 
     if args.replay:
-        items = cases(domain, args.replay, args.seed, args.horizon)
-        with tempfile.TemporaryDirectory() as cache_dir:
-            opts = {"model": args.model, "cache": True, "cache_dir": cache_dir, **SETTINGS["order"]}
-            llm = reg.build("anticipator", "llm", opts)
-            t0 = time.perf_counter()
-            first = llm.anticipate_many([r for _, r in items])
-            t1 = time.perf_counter()
-            again = reg.build("anticipator", "llm", opts).anticipate_many([r for _, r in items])
-            t2 = time.perf_counter()
-        same = all(getattr(a, "tasks", None) == getattr(b, "tasks", None) for a, b in zip(first, again))
-        print(f"{args.replay} prompts ({args.model}): first pass {t1 - t0:.1f} s, cached replay {t2 - t1:.2f} s, "
-              f"same answers: {same}")
-        return 0
+        return replay(reg, domain, args)
+    if args.episode:
+        return episode(reg, domain, args)
 
     items = cases(domain, args.prompts, args.seed, args.horizon)
     results: dict[str, dict] = {}
-    for name in args.settings.split(","):
+    for name in [s for s in args.settings.split(",") if s]:
         opts = {"model": args.model, "cache": args.cache, "retries": args.retries, **SETTINGS[name]}
         llm = reg.build("anticipator", "llm", opts)
-        results[f"{args.model} {name}"] = run(llm, items, acts)
-        print(f"done: {name}", file=sys.stderr, flush=True)
+        results[f"{args.model} {name}"] = run(llm, items, acts, label=name)
     if not args.no_markov:
         results["markov (100 routines)"] = run(reg.build("anticipator", "markov", {}), items, acts)
     horizon = "all remaining tasks" if args.horizon is None else f"at most {args.horizon} tasks"

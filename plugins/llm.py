@@ -336,6 +336,7 @@ class LLM:
         if o.api_key_env and not os.environ.get(o.api_key_env):
             raise BadInput(f"api_key_env names {o.api_key_env}, which is not set in the environment")
         self._setup_done = False
+        self._schema: bool | None = None
 
     # --- what the pipeline calls
 
@@ -501,6 +502,11 @@ class LLM:
     # --- one model call: cache, structured output, back-off
 
     def _schema_ok(self) -> bool:
+        if self._schema is None:
+            self._schema = self._supports_schema()
+        return self._schema
+
+    def _supports_schema(self) -> bool:
         s = self.options.structured
         if s == "schema" or self.local:
             return True

@@ -74,7 +74,7 @@ def load(name: str):
             llm = Llama(
                 model_path=path,
                 n_ctx=int(os.environ.get("AA_LOCAL_N_CTX", "4096")),
-                n_threads=int(os.environ.get("AA_LOCAL_THREADS", "0")) or os.cpu_count() or 1,
+                n_threads=int(os.environ.get("AA_LOCAL_THREADS", "1")),  # 2 was no faster here, and the planner wants a core
                 verbose=False,
             )
             _models[path] = llm
@@ -82,7 +82,10 @@ def load(name: str):
 
 
 def choice_processor(llm, options: list[str]):
-    """A logits processor that lets the model write only one of ``options``, then stop."""
+    """A logits processor that lets the model write only (the start of) one of ``options``:
+    each token must continue some option, and as soon as one option is left the answer is
+    decided, so it stops there (saving the decode of the rest). :func:`chosen` maps the text
+    back to the option."""
     import numpy as np
 
     seqs = [tuple(llm.tokenize(o.encode(), add_bos=False, special=False)) for o in options]
@@ -94,15 +97,26 @@ def choice_processor(llm, options: list[str]):
             start.append(len(input_ids))
         gen = tuple(int(t) for t in input_ids[start[0]:])
         n = len(gen)
-        allowed = {s[n] for s in seqs if len(s) > n and s[:n] == gen}
-        if gen in seqs or not allowed:
-            allowed.add(eos)
+        matching = {s for s in seqs if s[:n] == gen}
+        if n > 0 and len(matching) <= 1:  # decided (or, impossibly, lost): stop
+            allowed = {eos}
+        else:
+            allowed = {s[n] for s in matching if len(s) > n} | ({eos} if gen in seqs else set())
         out = np.full_like(scores, -np.inf)
         idx = sorted(allowed)
         out[idx] = scores[idx]
         return out
 
     return process
+
+
+def chosen(text: str, options: list[str]) -> str:
+    """The option that the (possibly cut short) ``text`` starts."""
+    text = text.strip()
+    if text in options:
+        return text
+    starting = [o for o in options if o.startswith(text)] if text else []
+    return starting[0] if len(starting) == 1 else text
 
 
 def grammar(schema: dict):
@@ -134,7 +148,7 @@ def _complete(model: str, messages: list, optional_params: dict) -> dict:
 
             kwargs["logits_processor"] = LogitsProcessorList([choice_processor(llm, [str(o) for o in options])])
             out = llm.create_chat_completion(**kwargs)
-            text = out["choices"][0]["message"]["content"].strip()
+            text = chosen(out["choices"][0]["message"]["content"], [str(o) for o in options])
             out["choices"][0]["message"]["content"] = json.dumps(text)
             return out
         if schema is not None:
