@@ -285,7 +285,9 @@ def value_name(value: Any) -> str:
     reads ``llm(examples=true)``."""
     if isinstance(value, dict):
         inner = ",".join(f"{k}={value_name(v)}" for k, v in value.items() if k != "plugin")
-        return f"{value.get('plugin', '')}({inner})" if "plugin" in value else "{" + inner + "}"
+        if "plugin" in value:
+            return f"{value['plugin']}({inner})" if inner else str(value["plugin"])
+        return "{" + inner + "}"
     if isinstance(value, bool):
         return "true" if value else "false"
     return str(value)
