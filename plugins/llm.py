@@ -546,8 +546,13 @@ class LLM:
         fmt = self._response_format(schema)
         if fmt is not None:
             params["response_format"] = fmt
+        backend = None
+        if self.local:
+            from . import local_model
+
+            backend = local_model.DECODER
         key = Cache.key({"model": o.model, "api_base": o.api_base, "api_version": o.api_version,
-                         "messages": messages, "params": params})
+                         "backend": backend, "messages": messages, "params": params})
         hit = self.cache.get(key)
         if hit is not None:
             call = Call(**{**hit, "cached": True, "seconds": 0.0, "cost": 0.0, "transient_retries": 0})

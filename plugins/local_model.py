@@ -31,6 +31,7 @@ from typing import Any
 from aa_framework import BadInput
 
 PROVIDER = "local"
+DECODER = "trie-early-stop/1"  # part of the llm cache key: change it when decoding changes
 INSTALL = "pip install 'aa-framework[local]'"
 _lock = threading.Lock()  # one llama.cpp context; llama-cpp-python is not thread-safe
 _models: dict[str, Any] = {}
