@@ -198,7 +198,7 @@ def run(
     progress: Callable | None = None,
 ) -> RunOutcome:
     """Run (or resume) every trial of ``cfg`` into ``folder``, then summarise."""
-    from .report import summarise
+    from .report import rebuild
 
     out = Path(folder) if folder else cfg.resolve(cfg.output)
     trials = expand(cfg)
@@ -230,6 +230,6 @@ def run(
                 on_trial(record, finished + len(failed), len(todo))
     except KeyboardInterrupt:
         interrupted = True
-    summary, markdown = summarise(store.records(), cfg)
-    store.write_summary(summary, markdown)
+    rebuild(out, cfg)  # summary.json, summary.md and the plots
+    summary = json.loads((out / "summary.json").read_text())
     return RunOutcome(out, len(trials), len(trials) - len(todo), finished, failed, summary, interrupted)

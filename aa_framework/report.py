@@ -30,6 +30,39 @@ def _summarisers() -> dict[str, Callable[[list[dict]], tuple[dict, str]]]:
     return SUMMARISERS
 
 
+DETAILED = 12  # up to this many episode trials, summary.md shows each one
+
+
+def _cell(value: Any, digits: int = 0) -> str:
+    if value is None:
+        return "–"
+    return f"{value:.{digits}f}" if isinstance(value, float) else str(value)
+
+
+def episode_table(records: list[dict]) -> str:
+    """One row per episode and mode: what the agent did, how long it took, and how well
+    it anticipated."""
+    lines = ["| trial | agent | status | tasks done | execution time (s) | plan length | planning time (s) "
+             "| planner calls | anticipations right | fallbacks |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in records:
+        name = ", ".join(f"{k}={v}" for k, v in r.get("cell", {}).items()) or f"repetition {r.get('repetition', 0)}"
+        for mode in ("anticipating", "myopic"):
+            e = r.get(mode)
+            if not e:
+                continue
+            antic = e.get("anticipations") or []
+            right = sum(sum(bool(c) for c in a.get("correct", [])) for a in antic)
+            asked = sum(len(a.get("correct", [])) for a in antic)
+            fallbacks = sum(1 for a in antic if a.get("fallback"))
+            lines.append(
+                f"| {name} | {mode} | {e.get('status')} | {e.get('tasks_done')}/{e.get('tasks_total')} | "
+                f"{_cell(e.get('execution_time'))} | {_cell(e.get('plan_length'))} | {_cell(e.get('planning_time'), 2)} | "
+                f"{_cell(e.get('planner_calls'))} | {f'{right}/{asked}' if mode == 'anticipating' and asked else '–'} | "
+                f"{fallbacks if mode == 'anticipating' else '–'} |"
+            )
+    return "\n".join(lines) + "\n\n'Anticipations right': anticipated tasks that were the routine's next ones, out of all anticipated.\n"
+
+
 def summarise(records: list[dict], cfg: Any = None) -> tuple[dict, str]:
     """``(summary, markdown)`` for all records, grouped by experiment kind."""
     records = latest(records)
@@ -52,6 +85,8 @@ def summarise(records: list[dict], cfg: Any = None) -> tuple[dict, str]:
         data, md = fn(recs)
         summary["kinds"][kind] = data
         parts += [f"## {kind}", "", md]
+        if kind == "episodes" and len(recs) <= DETAILED:
+            parts += ["### each episode", "", episode_table(recs)]
     summary = json.loads(json.dumps(summary, default=str))
     images = [name for name, _ in plots_for(summary)]
     if images:
