@@ -24,6 +24,9 @@ from pathlib import Path
 from aa_framework.registry import registry
 
 ANYTIME = ["seq-sat-fd-autotune-1", "seq-sat-fd-autotune-2", "seq-sat-lama-2011"]
+# One-shot first-plan configurations, repeated for timing: FD's unit-cost ``lama-first`` and the
+# plugin's cost-aware ``lama-cost-first`` (the default config's planner).
+FIRST = ["lama-first", "lama-cost-first"]
 
 
 def problems(domain, specs: list[tuple[int, int]], k: int):
@@ -53,10 +56,10 @@ def run(config: str, problem, limit: float) -> dict:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--specs", default="0:0,1:5,2:3", help="seed:start pairs (default %(default)s)")
-    ap.add_argument("--ks", default="0,1,2,3,4,5,6,7,8", help="numbers of anticipated tasks for lama-first and the optimum")
+    ap.add_argument("--ks", default="0,1,2,3,4,5,6,7,8", help="numbers of anticipated tasks for the first-plan configurations and the optimum")
     ap.add_argument("--anytime-ks", default="1,3,6", help="numbers of anticipated tasks for the anytime configurations")
     ap.add_argument("--anytime-specs", type=int, default=2, help="how many of the specs the anytime runs use")
-    ap.add_argument("--repeat", type=int, default=3, help="lama-first repetitions per problem (timing)")
+    ap.add_argument("--repeat", type=int, default=3, help="first-plan repetitions per problem and configuration (timing)")
     ap.add_argument("--limit", type=float, default=30.0, help="anytime and optimal time limit, seconds")
     ap.add_argument("--out", default="benchmarks/results/planning.json")
     ap.add_argument("--quick", action="store_true", help="tiny run: ks 0,6, 1 spec, 5 s limits")
@@ -75,8 +78,9 @@ def main(argv: list[str] | None = None) -> int:
     for k in ks:
         for spec, tasks, problem in problems(domain, specs, k):
             base = {"seed": spec[0], "start": spec[1], "k": k, "tasks": tasks}
-            for _ in range(args.repeat):
-                records.append({**base, **run("lama-first", problem, args.limit)})
+            for config in FIRST:
+                for _ in range(args.repeat):
+                    records.append({**base, **run(config, problem, args.limit)})
             if spec not in hopeless:
                 rec = {**base, **run("seq-opt-lmcut", problem, args.limit)}
                 records.append(rec)
@@ -109,20 +113,34 @@ def report(records: list[dict], ks: list[int], anytime_ks: list[int], limit: flo
         xs = [x for x in xs if x is not None]
         return f"{statistics.median(xs):.2f}" if xs else "-"
 
-    lines = [f"First plan (lama-first), wall clock incl. translation and validation; optimum by seq-opt-lmcut within {limit:g} s",
-             "", "| k anticipated | problems | lama-first median s | max s | lama-first cost / optimum | optimum proven | lmcut median s |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [f"First plan, wall clock incl. translation and validation; optimum by seq-opt-lmcut within {limit:g} s", "",
+             "| config | k anticipated | problems | median s | max s | cost / optimum | optimum proven | lmcut median s |",
+             "|---|---|---|---|---|---|---|---|"]
+    for config in FIRST:
+        for k in ks:
+            lf = [r for r in records if r["k"] == k and r["config"] == config]
+            if not lf:
+                continue
+            opt = [r for r in records if r["k"] == k and r["config"] == "seq-opt-lmcut"]
+            proven = [r for r in opt if r["status"] == "solved-optimally"]
+            ratios = [r["cost"] / r["optimum"] for r in lf if r["optimum"] and r["cost"]]
+            ratio = f"{statistics.mean(ratios):.3f}" if ratios else "-"
+            n = len({(r["seed"], r["start"]) for r in lf})
+            lines.append(f"| {config} | {k} | {n} | {med(r['wall'] for r in lf)} | {max(r['wall'] for r in lf):.2f} | "
+                         f"{ratio} | {len(proven)}/{len(opt) or n} | {med(r['wall'] for r in proven)} |")
+    lines += ["", "First-plan cost, lama-cost-first / lama-first (mean over problems; costs of one-shot runs do not vary)", "",
+              "| k anticipated | problems | lama-first mean cost | lama-cost-first mean cost | ratio (mean of per-problem) |",
+              "|---|---|---|---|---|"]
     for k in ks:
-        lf = [r for r in records if r["k"] == k and r["config"] == "lama-first"]
-        if not lf:
-            continue
-        opt = [r for r in records if r["k"] == k and r["config"] == "seq-opt-lmcut"]
-        proven = [r for r in opt if r["status"] == "solved-optimally"]
-        ratios = [r["cost"] / r["optimum"] for r in lf if r["optimum"] and r["cost"]]
-        ratio = f"{statistics.mean(ratios):.3f}" if ratios else "-"
-        n = len({(r["seed"], r["start"]) for r in lf})
-        lines.append(f"| {k} | {n} | {med(r['wall'] for r in lf)} | {max(r['wall'] for r in lf):.2f} | {ratio} | "
-                     f"{len(proven)}/{len(opt) or n} | {med(r['wall'] for r in proven)} |")
+        cost = {}
+        for r in records:
+            if r["k"] == k and r["config"] in FIRST and r["cost"] is not None:
+                cost.setdefault((r["seed"], r["start"]), {})[r["config"]] = r["cost"]
+        both = [c for c in cost.values() if len(c) == len(FIRST)]
+        if both:
+            lines.append(f"| {k} | {len(both)} | {statistics.mean(c[FIRST[0]] for c in both):.1f} | "
+                         f"{statistics.mean(c[FIRST[1]] for c in both):.1f} | "
+                         f"{statistics.mean(c[FIRST[1]] / c[FIRST[0]] for c in both):.3f} |")
     lines += ["", f"Anytime configurations, {limit:g} s limit (best plan at the limit)", "",
               "| config | k | problem | status | cost | optimum | gap % | first plan s (engine) | plans | wall s |",
               "|---|---|---|---|---|---|---|---|---|---|"]
