@@ -373,8 +373,15 @@ class LLM:
                 return exc
 
         self._setup()
-        with ThreadPoolExecutor(max_workers=self.options.concurrency) as pool:
+        pool = ThreadPoolExecutor(max_workers=self.options.concurrency)
+        try:
             return list(pool.map(one, requests))
+        except KeyboardInterrupt:
+            # Ctrl-C: start no more calls; only those already in flight finish
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        finally:
+            pool.shutdown(wait=False)
 
     # --- prompts
 
