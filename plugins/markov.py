@@ -4,8 +4,11 @@ It samples ``routines`` days (the paper: 100) from the domain's routine generato
 (:func:`aa_framework.routines.generate_routine`) for the request's task library, counts
 transitions, P(j | i) = Count(i, j) / Count(i), and anticipates by sampling the chain from
 the last observed task (from the days' first tasks when nothing was observed yet),
-seeded with ``request.seed``. ``Count(i)`` includes the days that ended with ``i``, so a
-chain can also end before ``horizon`` tasks.
+seeded with ``request.seed``. The paper samples "repeatedly", so by default
+(``day_end: continue``) the chain goes on past a day's end: transitions to a day's end are
+left out, and a task that only ever ended a day is followed by a new day's first task.
+``day_end: stop`` counts the day's end as a state, so an answer may be shorter than
+``horizon``.
 
 Like the paper's, it cannot recover from a wrong step: it may repeat tasks and drift away
 from the routine (its table 4: miss 0.413, 6.28 incorrect, 1.49 repeats per prompt). It
@@ -20,6 +23,7 @@ import hashlib
 import random
 import threading
 from collections import Counter
+from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -61,13 +65,18 @@ class Chain:
         totals = self.counts.sum(axis=1, keepdims=True)
         return np.divide(self.counts, totals, out=np.zeros(self.counts.shape), where=totals > 0)
 
-    def next(self, task: str | None, rng: random.Random) -> str:
-        if task is None or task not in self.index or not self.counts[self.index[task]].any():
-            weights = self.starts if task is None else None
+    def next(self, task: str | None, rng: random.Random, day_end: str = "stop") -> str:
+        """The next task sampled after ``task``. ``day_end="stop"`` may return ``END`` (days
+        that ended with ``task``); ``"continue"`` leaves day ends out and, after a task that
+        only ever ended a day, starts a new day (a task sampled from the days' first tasks)."""
+        row = self.counts[self.index[task]].tolist() if task in self.index else [0] * (len(self.ids) + 1)
+        if day_end == "continue":
+            row = row[:-1] + [0]
+        if task is None or not any(row):
+            weights = self.starts if (task is None or day_end == "continue") else None
             if weights is None or not weights.any():
                 return END
             return rng.choices(self.ids, weights=weights.tolist())[0]
-        row = self.counts[self.index[task]].tolist()
         return rng.choices([*self.ids, END], weights=row)[0]
 
 
@@ -85,6 +94,10 @@ class Markov:
         activities: int | None = Field(3, ge=1, description="Activities per sampled day (None: all).")
         seed: int = Field(0, description="Seed of the sampled days (not of the anticipation).")
         drop_repeats: bool = Field(False, description="Resample repeated tasks instead of returning them.")
+        day_end: Literal["stop", "continue"] = Field(
+            "continue",
+            description="continue: keep sampling past a day's end, as the paper's chain did; stop: a day's end ends the answer.",
+        )
 
     def __init__(self, options: Options | None = None):
         self.options = options or self.Options()
@@ -112,7 +125,7 @@ class Markov:
         tries = 0
         while len(out) < request.horizon and tries < 20 * (request.horizon + 1):
             tries += 1
-            nxt = chain.next(current, rng)
+            nxt = chain.next(current, rng, self.options.day_end)
             if nxt == END:
                 break
             if self.options.drop_repeats and nxt in seen:

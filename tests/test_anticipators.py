@@ -96,3 +96,27 @@ def test_markov_drop_repeats_counts_what_it_dropped(library):
 def test_markov_rejects_unknown_options():
     with pytest.raises(BadInput, match="unknown option 'days'"):
         registry().build("anticipator", "markov", {"days": 3})
+
+
+def test_chain_day_end_stops_or_starts_a_new_day():
+    import random
+
+    chain = Chain([["a", "b"], ["a", "b"], ["c", "a", "b"]], ["a", "b", "c"])
+    rng = random.Random(0)
+    # b only ever ended a day
+    assert {chain.next("b", rng, "stop") for _ in range(20)} == {END}
+    # continuing, a new day starts: a (2 of 3 days) or c (1 of 3)
+    after = Counter(chain.next("b", rng, "continue") for _ in range(3000))
+    assert set(after) == {"a", "c"}
+    assert 0.6 < after["a"] / 3000 < 0.73
+    # a's successors never include the day's end when continuing
+    assert {chain.next("a", rng, "continue") for _ in range(50)} == {"b"}
+
+
+def test_markov_fills_the_horizon_unless_told_to_stop_at_day_end(library):
+    request = AnticipationRequest(observed=[library.activities["Gardening"][-1]], horizon=12, tasks=library, seed=3)
+    going = registry().build("anticipator", "markov", {}).anticipate(request)
+    assert len(going.tasks) == 12
+    stopping = registry().build("anticipator", "markov", {"day_end": "stop"})
+    lengths = {len(stopping.anticipate(request.model_copy(update={"seed": s})).tasks) for s in range(30)}
+    assert min(lengths) < 12  # some answers end with the day
