@@ -48,6 +48,9 @@ _LAMA_PLUSONE = ("let(hlm, eval_modify_costs(landmark_sum(lm_reasonable_orders_h
 CONFIGS = {
     "lama-cost-first": _LAMA_PLUSONE + "lazy_wastar([hff,hlm],preferred=[hff,hlm],w=5)))",
 }
+# With ``fallback: auto``: the cost-aware search can get lost on very large goals (all 34
+# household tasks at once) where the unit-cost one finds a plan in a second.
+FALLBACKS = {"lama-cost-first": "lama-first"}
 
 # https://www.fast-downward.org/ExitCodes
 _UNSOLVABLE = {10: "proven unsolvable (translator)", 11: "proven unsolvable (search)",
@@ -96,6 +99,12 @@ class FastDownward:
         optimal: bool | None = Field(
             None, description="Whether a completed search proves optimality (default: aliases named seq-opt-*)."
         )
+        fallback: str | None = Field(
+            "auto",
+            description="A configuration that gets the rest of the time limit when this one finds no plan "
+            "within `fallback_after` of it ('auto': lama-first after lama-cost-first, none otherwise; null: none).",
+        )
+        fallback_after: float = Field(0.5, gt=0, lt=1, description="Share of the time limit before the fallback.")
 
         @field_validator("config")
         @classmethod
@@ -105,11 +114,27 @@ class FastDownward:
                 raise ValueError(f"unknown Fast Downward alias {value!r} (known: {known})")
             return value
 
+        @field_validator("fallback")
+        @classmethod
+        def _known_fallback(cls, value: str | None) -> str | None:
+            if value not in (None, "auto") and value not in aliases() and value not in CONFIGS:
+                raise ValueError(f"unknown Fast Downward alias {value!r} for fallback")
+            return value
+
         @model_validator(mode="after")
         def _one_of(self) -> "FastDownward.Options":
             if self.config and self.search:
                 raise ValueError("give either config (an alias) or search (a search string), not both")
             return self
+
+    @property
+    def fallback(self) -> "FastDownward | None":
+        """The planner that gets the rest of the time when this configuration finds nothing."""
+        o = self.options
+        name = FALLBACKS.get(self.configuration) if o.fallback == "auto" and not o.search else o.fallback
+        if not name or name == "auto" or name == self.configuration:
+            return None
+        return FastDownward(o.model_copy(update={"config": name, "search": None, "fallback": None}))
 
     def __init__(self, options: Options | None = None):
         self.options = options or self.Options()
@@ -146,6 +171,23 @@ class FastDownward:
         return cmd
 
     def solve(self, problem: PlanningProblem, time_limit: float) -> PlanResult:
+        """Plan ``problem`` within ``time_limit`` seconds; with a fallback configuration, this
+        one gets ``fallback_after`` of the limit and, if it finds no plan, the fallback the rest."""
+        backup = self.fallback
+        if backup is None:
+            return self._solve(problem, time_limit)
+        start = time.monotonic()
+        first = self._solve(problem, time_limit * self.options.fallback_after)
+        if first.status != PlanStatus.TIMEOUT:
+            return first
+        rest = max(time_limit - (time.monotonic() - start), 1.0)
+        result = backup._solve(problem, rest)
+        self.last_run = backup.last_run
+        result.planning_time = time.monotonic() - start
+        result.message = "; ".join(m for m in (first.message, f"fell back to {backup.configuration}", result.message) if m)
+        return result
+
+    def _solve(self, problem: PlanningProblem, time_limit: float) -> PlanResult:
         start = time.monotonic()
         compiled = compile_soft_goals(problem, integer_costs=True)
         with tempfile.TemporaryDirectory(prefix="aa-fd-") as tmp:

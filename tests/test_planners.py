@@ -293,3 +293,24 @@ def test_options_are_checked():
         planner("fast-downward", config="lama-first", search="astar(blind())")
     with pytest.raises(PluginError, match="unknown option"):
         planner("enhsp", heuristics="hadd")
+
+
+def test_lama_cost_first_falls_back_to_lama_first_on_a_goal_it_gets_lost_in(household):
+    # every household task at once: the cost-aware search finds nothing in 5 s, unit-cost
+    # LAMA finds a plan in about a second
+    scene = household.scene("default")
+    everything = [t.id for t in household.tasks() if t.kind == "routine"]
+    problem = household.problem(scene, scene.state(), household.goal_of(everything))
+    alone = planner("fast-downward", config="lama-cost-first", fallback=None).solve(problem, 5)
+    assert alone.status == PlanStatus.TIMEOUT
+    result = planner("fast-downward", config="lama-cost-first").solve(problem, 10)
+    assert result.solved, result.message
+    assert result.configuration == "lama-first"
+    assert "fell back to lama-first" in result.message
+    assert_valid(problem, result)
+    assert result.planning_time < 10 + 2 * 1.5 + 1  # the limit, two outside kills' grace, validation
+
+
+def test_fallback_must_be_a_known_configuration():
+    with pytest.raises(BadInput, match="fallback"):
+        planner("fast-downward", config="lama-cost-first", fallback="lama-frist")
