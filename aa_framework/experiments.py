@@ -37,6 +37,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from .errors import BadInput, RunError
 from .metrics import KEYS, anticipation_scores, mean_scores
 from .model import Anticipation, AnticipationRequest, TaskLibrary
+from .setup import setup_of
 from .world import AnticipationFailed
 
 # --------------------------------------------------------------------------- the paper's figures
@@ -157,10 +158,8 @@ def anticipation_case(library: TaskLibrary, count: int, seed: int) -> dict[str, 
 
 
 def anticipation_trial(trial, progress: Callable | None = None) -> dict[str, Any]:
-    from .pipeline import setup_for
-
     opts = _options(AnticipationOptions, trial)
-    setup = setup_for(trial)
+    setup = setup_of(trial.config, trial.source)
     cfg, lib = setup.config, setup.library
     cases, requests = [], []
     for i, seed in enumerate(_seeds(trial, opts.per_trial)):
@@ -214,10 +213,8 @@ def schedule_text(day: str, context: str) -> str:
 
 
 def context_trial(trial, progress: Callable | None = None) -> dict[str, Any]:
-    from .pipeline import setup_for
-
     opts = _options(ContextOptions, trial)
-    setup = setup_for(trial)
+    setup = setup_of(trial.config, trial.source)
     cfg, lib = setup.config, setup.library
     day = opts.day.capitalize()
     if day not in WEEKDAYS:

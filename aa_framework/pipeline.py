@@ -21,11 +21,11 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
-from . import __version__
+from . import __version__, experiments
 from .config import Config, ExperimentSection, set_key, validate_config
 from .errors import AAError, BadInput, RunError
 from .results import ResultStore, git_commit
-from .setup import Setup, build
+from .setup import Setup, setup_of
 
 
 @dataclass
@@ -85,17 +85,10 @@ def expand(cfg: Config) -> list[Trial]:
 
 # --------------------------------------------------------------------------- trials
 
-_SETUPS: dict[str, Setup] = {}
-
-
 def setup_for(trial: Trial | dict) -> Setup:
     """The Setup of a trial's config, built once per process and reused."""
     t = trial if isinstance(trial, Trial) else Trial(**trial)
-    cfg = validate_config(t.config, t.source)
-    key = cfg.digest()
-    if key not in _SETUPS:
-        _SETUPS[key] = build(cfg)
-    return _SETUPS[key]
+    return setup_of(t.config, t.source)
 
 
 def episode_trial(trial: Trial, progress: Callable | None = None) -> dict[str, Any]:
@@ -128,13 +121,7 @@ def episode_trial(trial: Trial, progress: Callable | None = None) -> dict[str, A
 
 
 def trial_kinds() -> dict[str, Callable[..., dict[str, Any]]]:
-    kinds: dict[str, Callable[..., dict[str, Any]]] = {"episodes": episode_trial}
-    try:
-        from . import experiments
-    except ImportError:
-        return kinds
-    kinds.update(getattr(experiments, "TRIAL_KINDS", {}))
-    return kinds
+    return {"episodes": episode_trial, **experiments.TRIAL_KINDS}
 
 
 def run_trial(trial: Trial | dict, progress: Callable | None = None) -> dict[str, Any]:

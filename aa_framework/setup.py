@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from .config import Config
+from .config import Config, validate_config
 from .domain import Domain, FolderDomain, PddlPairDomain
 from .errors import BadInput
 from .model import Scene, TaskLibrary
@@ -98,3 +98,15 @@ def library_error(library: TaskLibrary, tid: str) -> str:
     except BadInput as exc:
         return exc.message
     return f"unknown task {tid!r}"
+
+
+_BUILT: dict[str, Setup] = {}
+
+
+def setup_of(config: dict[str, Any] | Config, source: str | None = None) -> Setup:
+    """The Setup of a config (as data, as trials carry it), built once per process and reused."""
+    cfg = config if isinstance(config, Config) else validate_config(config, source)
+    key = cfg.digest()
+    if key not in _BUILT:
+        _BUILT[key] = build(cfg)
+    return _BUILT[key]
