@@ -304,8 +304,10 @@ class LLM:
         constrain: Literal["auto", "none", "order"] = Field(
             "auto", description="order: only tasks that can come next; auto: order for local/ models."
         )
-        structured: Literal["auto", "schema", "json", "none"] = Field(
-            "auto", description="How to ask for JSON: a JSON schema, JSON mode, or the prompt only."
+        structured: Literal["auto", "schema", "json-object-schema", "json", "none"] = Field(
+            "auto",
+            description="How to ask for JSON: a JSON schema (OpenAI's json_schema), a schema inside JSON "
+            "mode (llama.cpp's server: json_object with schema), JSON mode, or the prompt only.",
         )
         retries: int = Field(2, ge=0, description="Re-asks after unusable output, with the error fed back.")
         transient_retries: int = Field(4, ge=0, description="Retries after 429, 5xx, timeouts, lost connections.")
@@ -515,7 +517,7 @@ class LLM:
 
     def _supports_schema(self) -> bool:
         s = self.options.structured
-        if s == "schema" or self.local:
+        if s in ("schema", "json-object-schema") or self.local:
             return True
         if s != "auto":
             return False
@@ -526,6 +528,8 @@ class LLM:
 
     def _response_format(self, schema: dict) -> dict | None:
         s = self.options.structured
+        if s == "json-object-schema":
+            return {"type": "json_object", "schema": schema}
         if self._schema_ok():
             return {"type": "json_schema", "json_schema": {"name": "anticipation", "schema": schema, "strict": False}}
         if s == "none":
