@@ -51,7 +51,7 @@ def _section(expr: list, key: str) -> list | None:
     return None
 
 
-def _typed_list(items: list[str]) -> list[tuple[str, str]]:
+def typed_list(items: list[str]) -> list[tuple[str, str]]:
     """``[a, b, -, t, c]`` -> ``[(a, t), (b, t), (c, object)]``."""
     out: list[tuple[str, str]] = []
     pending: list[str] = []
@@ -102,17 +102,17 @@ def read_domain(text: str, where: str = "domain.pddl") -> DomainInfo:
     head = _section(expr, "domain")
     info = DomainInfo(name=head[1] if head and len(head) > 1 else "unknown")
     if (types := _section(expr, ":types")) is not None:
-        info.types = dict(_typed_list(types[1:]))
+        info.types = dict(typed_list(types[1:]))
     if (consts := _section(expr, ":constants")) is not None:
-        info.constants = dict(_typed_list(consts[1:]))
+        info.constants = dict(typed_list(consts[1:]))
     if (preds := _section(expr, ":predicates")) is not None:
         for p in preds[1:]:
             if isinstance(p, list) and p:
-                info.predicates[p[0]] = [t for _, t in _typed_list(p[1:])]
+                info.predicates[p[0]] = [t for _, t in typed_list(p[1:])]
     if (funcs := _section(expr, ":functions")) is not None:
         for f in funcs[1:]:
             if isinstance(f, list) and f:
-                info.functions[f[0]] = [t for _, t in _typed_list(f[1:])]
+                info.functions[f[0]] = [t for _, t in typed_list(f[1:])]
     info.actions = [item[1] for item in expr if isinstance(item, list) and item[:1] == [":action"]]
     return info
 
@@ -134,7 +134,7 @@ def read_problem(text: str, where: str = "problem.pddl") -> ProblemInfo:
         raise BadInput("a PDDL problem starts with (define (problem NAME) ...)", where)
     head = _section(expr, "problem")
     dom = _section(expr, ":domain")
-    objects = dict(_typed_list((_section(expr, ":objects") or [None])[1:]))
+    objects = dict(typed_list((_section(expr, ":objects") or [None])[1:]))
     init: list[str] = []
     numeric: dict[str, float] = {}
     for item in (_section(expr, ":init") or [None])[1:]:

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 from .errors import BadInput
 from .model import PlanStep, Scene
-from .pddl import DomainInfo, _typed_list, parse_sexpr, read_domain, unparse
+from .pddl import DomainInfo, typed_list, parse_sexpr, read_domain, unparse
 
 _CONNECTIVES = {"and", "or", "not", "imply", "forall", "exists", "when", "=", "<", ">", "<=", ">="}
 _ARITH = {"+", "-", "*", "/"}
@@ -103,7 +103,7 @@ def compiled(domain_text: str, where: str = "domain.pddl") -> CompiledDomain:
         if not (isinstance(item, list) and item[:1] == [":action"] and len(item) > 1):
             continue
         name = item[1]
-        params = _typed_list(_keyed(item, ":parameters") or [])
+        params = typed_list(_keyed(item, ":parameters") or [])
         effect = _keyed(item, ":effect")
         costs: list = []
         _collect_costs(effect, name, costs)
@@ -154,7 +154,7 @@ class World:
         return "(" + " ".join([expr[0], *(self._term(t, b) for t in expr[1:])]) + ")"
 
     def _bindings(self, variables: list, b: dict[str, str]):
-        typed = _typed_list(variables)
+        typed = typed_list(variables)
 
         def rec(i: int, cur: dict[str, str]):
             if i == len(typed):
