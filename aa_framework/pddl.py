@@ -15,7 +15,6 @@ from pathlib import Path
 from .errors import BadInput
 from .model import atom
 
-_TOKEN = re.compile(r"\(|\)|[^\s()]+")
 
 
 def parse_sexpr(text: str, where: str = "<pddl>") -> list:

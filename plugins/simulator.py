@@ -19,9 +19,8 @@ import random
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from aa_framework import ExecutionResult, PlanStep, State, TraceStep, hookimpl
+from aa_framework import Environment, ExecutionResult, PlanStep, State, TraceStep, hookimpl
 from aa_framework.simulation import StepError, World, step_done
-from aa_framework.world import Environment
 
 
 class Simulator:

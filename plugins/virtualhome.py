@@ -32,9 +32,8 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field
 
-from aa_framework import BadInput, ExecutionResult, PlanStep, State, TraceStep, hookimpl
+from aa_framework import BadInput, Environment, ExecutionResult, PlanStep, State, TraceStep, hookimpl
 from aa_framework.simulation import StepError, World, step_done
-from aa_framework.world import Environment
 
 INSTALL = "pip install 'aa-framework[virtualhome]'"
 _LINE = re.compile(r"^\[(\w+)\]((?:\s*<[^>]+>)*)\s*(\?)?\s*$")
