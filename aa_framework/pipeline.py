@@ -23,7 +23,7 @@ from typing import Any, Callable, Iterator
 
 from . import __version__, experiments
 from .config import Config, ExperimentSection, set_key, validate_config
-from .errors import AAError, BadInput, RunError
+from .errors import AAError, BadInput
 from .results import ResultStore, git_commit
 from .setup import Setup, setup_of
 

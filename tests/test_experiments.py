@@ -23,7 +23,6 @@ import yaml
 
 from aa_framework import pipeline, report
 from aa_framework.config import load_config
-from aa_framework.errors import BadInput
 from aa_framework.metrics import anticipation_scores, mean_scores
 from aa_framework.results import ResultStore
 

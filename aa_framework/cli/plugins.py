@@ -6,7 +6,6 @@ import json
 
 import click
 
-from ..errors import PluginError
 
 _JSON_KINDS = ("anticipator", "planner", "executor", "domain")
 
