@@ -121,9 +121,6 @@ class TaskLibrary(Model):
             raise BadInput(f"unknown task {text!r}{self._suggest(text)}")
         return task
 
-    def activity_of(self, task_id: str) -> str | None:
-        return self.get(task_id).activity
-
     def _suggest(self, text: str) -> str:
         close = difflib.get_close_matches(text, self.ids() + [t.name for t in self.tasks], n=3)
         return f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
