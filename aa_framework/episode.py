@@ -117,11 +117,11 @@ class Episode:
     def goal(self, tid: str) -> list[str]:
         return self.lib.get(tid).goal
 
-    def _tell(self, task_no: int, action: str, now: float | None = None) -> str | None:
+    def _tell(self, task_no: int, action: str, now: float | None = None, event: str = "step") -> str | None:
         if self.progress is None:
             return None
         info = {"task": task_no, "tasks": self.total, "action": action,
-                "time": self.time if now is None else now, "mode": self.mode}
+                "time": self.time if now is None else now, "mode": self.mode, "event": event}
         try:
             answer = self.progress(info)
         except Exception as exc:  # a broken progress display must not end the episode
@@ -327,13 +327,13 @@ class Episode:
         self.tasks.append(rec)
         if self.state.holds(goal):
             rec["status"] = "already-done"
-            self._tell(task_no, "already done")
+            self._tell(task_no, "already done", event="done")
             return
         steps0, time0 = self.steps, self.time
         try:
             anticipated = self.anticipate(observed, pending) if self.horizon > 0 else []
             while True:
-                self._tell(task_no, "planning")
+                self._tell(task_no, "planning", event="plan")
                 # a replan keeps the task's anticipation
                 n_plans = len(self.plans)
                 result = self.plan(tid, anticipated)
@@ -440,7 +440,8 @@ def run_episode(setup, routine: list[str], history: list[list[str]], *, anticipa
     """Run one episode (see the module docstring) and return its JSON-able record.
 
     ``progress(info)`` is called before each plan and after each executed step with
-    ``{"task": i, "tasks": n, "action": text, "time": seconds, "mode": m}``; when it
-    returns a non-empty string, that is an interruption prompt typed by a person."""
+    ``{"task": i, "tasks": n, "action": text, "time": seconds, "mode": m, "event": e}``
+    (``e``: ``plan``, ``step`` or ``done`` for a task already done); when it returns a
+    non-empty string after a step, that is an interruption prompt typed by a person."""
     return Episode(setup, routine, history, anticipate=anticipate, seed=seed,
                    interruptions=interruptions, progress=progress).run()

@@ -220,10 +220,11 @@ def test_progress_reports_steps_and_takes_typed_interruptions(setup):
         return None
 
     record = run_episode(setup, ["get_apple"], [], anticipate=False, seed=1, progress=progress)
-    assert seen[0] == {"task": 1, "tasks": 1, "action": "planning", "time": 0.0, "mode": "myopic"}
+    assert seen[0] == {"task": 1, "tasks": 1, "action": "planning", "time": 0.0, "mode": "myopic", "event": "plan"}
     actions = [s["action"] for s in record["trace"]]
     told = [i for i in seen if i["action"] != "planning"]
     assert [i["action"] for i in told] == actions
+    assert {i["event"] for i in told} == {"step"}
     # the time so far: the domain time after each step
     assert [i["time"] for i in told] == [s["start"] + s["duration"] for s in record["trace"]]
     (intr,) = record["interruptions"]

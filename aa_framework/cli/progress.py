@@ -56,7 +56,7 @@ class Progress:
 
         def ask(info: dict) -> str | None:
             self.step(info)
-            if not state["open"] or not str(info.get("action", "")).startswith("("):  # only after a step
+            if not state["open"] or info.get("event") != "step":
                 return None
             click.echo(
                 f"[{info.get('mode', '')} task {info.get('task', '?')}/{info.get('tasks', '?')}, "
