@@ -9,14 +9,15 @@ config are relative to the config file.
 
 from __future__ import annotations
 
+import difflib
 import hashlib
-import os
 import json
+import os
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Iterable, Literal, get_args, get_origin
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from .errors import BadInput
 from .yamlio import load_yaml, where
@@ -156,6 +157,23 @@ class Config(Section):
 
     # set by load_config, not by YAML
     source: str | None = Field(None, exclude=True, description="The config file (set by the loader).")
+    _overrides: list[tuple[tuple[str, ...], str]] = PrivateAttr(default_factory=list)
+    _notes: list[str] = PrivateAttr(default_factory=list)
+
+    @property
+    def overrides(self) -> list[str]:
+        """The ``--set KEY=VALUE`` texts applied, in order."""
+        return [text for _, text in self._overrides]
+
+    @property
+    def notes(self) -> list[str]:
+        """What the overrides left out, for the user (``--set anticipator=oracle`` drops ``model``)."""
+        return list(self._notes)
+
+    def where(self, keys: tuple[Any, ...] = ()) -> str | None:
+        """Where the value of ``keys`` came from: the ``--set`` that gave it, else the config
+        file and line."""
+        return blame(self._overrides, keys) or where(self.source, keys)
 
     def base_dir(self) -> Path:
         return Path(self.source).parent if self.source else Path.cwd()
@@ -181,7 +199,7 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     if "=" not in text:
         raise BadInput(f"--set wants KEY=VALUE, got {text!r}")
     key, _, raw = text.partition("=")
-    if not key.strip():
+    if not key.strip() or "" in key.strip().split("."):
         raise BadInput(f"--set wants KEY=VALUE, got {text!r}")
     try:
         value = yaml.safe_load(raw) if raw.strip() else ""
@@ -190,17 +208,40 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     return key.strip().split("."), value
 
 
+_SHORT = ("anticipator", "planner", "executor", "domain")  # `planner: NAME` is `planner: {plugin: NAME}`
+
+
 def set_key(data: dict, keys: list[str], value: Any) -> None:
-    node = data
-    for k in keys[:-1]:
+    """Set ``data[k1][k2]... = value``, making the mappings on the way; a number indexes a
+    list (``interruptions.0.tasks``)."""
+    node: Any = data
+    for depth, k in enumerate(keys):
+        last = depth == len(keys) - 1
+        if isinstance(node, list):
+            if not k.isdigit() or int(k) > len(node):
+                at = ".".join(keys[:depth])
+                raise BadInput(f"--set {'.'.join(keys)}: {at} is a list of {len(node)} item(s); "
+                               f"{k!r} is no index of it (0 to {len(node)})")
+            i = int(k)
+            if i == len(node):
+                node.append({})
+            if last:
+                node[i] = value
+                return
+            if not isinstance(node[i], (dict, list)):
+                node[i] = {}
+            node = node[i]
+            continue
+        if last:
+            node[k] = value
+            return
         nxt = node.get(k)
-        if isinstance(nxt, str) and k in ("anticipator", "planner", "executor", "domain"):
+        if isinstance(nxt, str) and depth == 0 and k in _SHORT:
             nxt = {"plugin": nxt}
-        if not isinstance(nxt, dict):
-            nxt = {}
+        if not isinstance(nxt, (dict, list)):
+            nxt = [] if nxt is None and keys[depth + 1].isdigit() else {}
         node[k] = nxt
         node = nxt
-    node[keys[-1]] = value
 
 
 def _normalise(data: dict) -> dict:
@@ -208,31 +249,168 @@ def _normalise(data: dict) -> dict:
     for key in ("anticipator", "planner", "executor"):
         if isinstance(data.get(key), str):
             data[key] = {"plugin": data[key]}
+    exp = data.get("experiment")
+    if isinstance(exp, dict) and isinstance(exp.get("runner"), str):
+        data["experiment"] = {**exp, "runner": {"plugin": exp["runner"]}}
     return data
 
 
-def validate_config(data: Any, source: str | None = None) -> Config:
+# --------------------------------------------------------------------------- --set on a plugin section
+
+# the plugin sections: key path -> (plugin kind, the section's model)
+PLUGIN_SECTIONS: dict[tuple[str, ...], tuple[str, type[PluginSection]]] = {
+    ("anticipator",): ("anticipator", AnticipatorSection),
+    ("planner",): ("planner", PlannerSection),
+    ("executor",): ("executor", ExecutorSection),
+    ("experiment", "runner"): ("runner", RunnerSection),
+    ("domain",): ("domain", PluginSection),
+}
+
+
+def _get(data: dict, keys: tuple[str, ...]) -> Any:
+    node: Any = data
+    for k in keys:
+        node = node.get(k) if isinstance(node, dict) else None
+    return node
+
+
+def switch_plugin(data: dict, keys: tuple[str, ...], name: str, text: str) -> str | None:
+    """``--set SECTION=NAME``: the section gets plugin NAME and keeps its other keys that
+    still apply (the core's keys such as ``horizon``, and the options NAME's ``Options``
+    accepts, with values it accepts). Returns a note naming what was left out, or None.
+    An unknown NAME, or kept options that NAME rejects together, are a :class:`BadInput`
+    blamed on the ``--set``."""
+    from .registry import registry
+
+    kind, section = PLUGIN_SECTIONS[keys]
+    at = f"--set {text}"
+    reg = registry().get(kind, name, at)
+    current = _get(data, keys)
+    if isinstance(current, str):
+        current = {"plugin": current}
+    current = dict(current) if isinstance(current, dict) else {}
+    core = [k for k in section.model_fields if k != "plugin"]
+    model = reg.options_model
+    accepted = set(model.model_fields) if model is not None else set()
+    kept = {k: v for k, v in current.items() if k in core}
+    options = {k: v for k, v in current.items() if k != "plugin" and k not in core and k in accepted}
+    left_out = {k: "no such option" for k in current if k != "plugin" and k not in core and k not in accepted}
+    while options and model is not None:  # values the new plugin rejects are left out too
+        try:
+            model.model_validate(options)
+            break
+        except ValidationError as exc:
+            bad = {e["loc"][0]: e["msg"] for e in exc.errors() if e["loc"] and e["loc"][0] in options}
+            if not bad:
+                msg = exc.errors()[0]["msg"].removeprefix("Value error, ")
+                raise BadInput(f"{kind} {name!r} rejects the section's options {sorted(options)}: {msg}", at) from None
+            for k, msg in bad.items():
+                left_out[k] = msg.removeprefix("Value error, ")
+                options.pop(k)
+    new = {"plugin": name, **kept, **options}
+    if keys == ("domain",) and len(new) == 1:
+        new = name
+    set_key(data, list(keys), new)
+    if not left_out and not options:
+        return None
+    parts = []
+    if left_out:
+        what = ", ".join(k if why == "no such option" else f"{k} ({why})" for k, why in left_out.items())
+        parts.append(f"left out {what}, which {kind} {name!r} does not take")
+    if options:  # a name the two plugins share may not mean the same: say so
+        kept_text = ", ".join(f"{k}={json.dumps(v)}" for k, v in options.items())
+        parts.append(f"kept {kept_text}, an option of {kind} {name!r} too")
+    return f"{at}: {'; '.join(parts)} (`aa plugins show {name}` lists its options)"
+
+
+def apply_override(data: dict, text: str) -> str | None:
+    """Apply one ``--set KEY=VALUE`` to the config's data; a note for the user, or None."""
+    keys, value = parse_override(text)
+    if tuple(keys) in PLUGIN_SECTIONS and isinstance(value, str) and value:
+        return switch_plugin(data, tuple(keys), value, text)
+    set_key(data, keys, value)
+    return None
+
+
+# --------------------------------------------------------------------------- validation and errors
+
+
+def validate_config(data: Any, source: str | None = None, overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    """``data`` (a config as a mapping) validated into a :class:`Config`. ``overrides`` are
+    the ``--set`` texts already applied to ``data``: errors in the keys they set are blamed
+    on them, not on the config file."""
     if data is None:
         data = {}
     if not isinstance(data, dict):
         raise BadInput("a config is a YAML mapping of keys", source)
     data = _normalise(dict(data))
+    given = [(tuple(parse_override(t)[0]), t) for t in overrides]
     try:
         cfg = Config.model_validate(data)
     except ValidationError as exc:
-        raise config_error(exc, source) from None
+        raise config_error(exc, source, given) from None
     cfg.source = source
+    cfg._overrides = given
     return cfg
 
 
-def config_error(exc: ValidationError, source: str | None) -> BadInput:
+_UNION_TAGS = ("str", "list[str]", "RoutineSpec", "DomainFiles", "PluginSection")
+
+
+def blame(overrides: list[tuple[tuple[str, ...], str]], keys: tuple[Any, ...]) -> str | None:
+    """``"--set TEXT"`` when the last ``--set`` that touched ``keys`` (it or a section
+    around it) gave its value, else None."""
+    path = tuple(str(k) for k in keys)
+    for given, text in reversed(overrides):
+        if path[: len(given)] == given:
+            return f"--set {text}"
+    return None
+
+
+def _blame_missing(overrides: list[tuple[tuple[str, ...], str]], keys: tuple[Any, ...]) -> str | None:
+    """A missing key is the fault of the ``--set`` that made its mapping (``interruptions.0.prompt``)."""
+    parent = tuple(str(k) for k in keys[:-1])
+    for given, text in reversed(overrides):
+        if len(given) > len(parent) and given[: len(parent)] == parent:
+            return f"--set {text}"
+    return None
+
+
+def _models(annotation: Any) -> list[type[BaseModel]]:
+    """The pydantic models inside a field's annotation (through unions and Optional)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [m for arg in get_args(annotation) if get_origin(arg) is not list for m in _models(arg)]
+
+
+def _known_keys(loc: tuple[Any, ...]) -> list[str]:
+    """The keys a config may have at ``loc`` (a path of keys and list indices)."""
+    annotations: list[Any] = [Config]
+    for key in loc:
+        nxt: list[Any] = []
+        for ann in annotations:
+            if isinstance(key, int):
+                nxt += [get_args(a)[0] for a in (ann, *get_args(ann)) if get_origin(a) is list and get_args(a)]
+            else:
+                nxt += [m.model_fields[key].annotation for m in _models(ann) if key in m.model_fields]
+        annotations = nxt
+    return sorted({f for ann in annotations for m in _models(ann) for f in m.model_fields if f != "source"})
+
+
+def did_you_mean(word: str, known: Iterable[str]) -> str:
+    """``"; did you mean 'x'?"`` for the closest known word, or ``""``."""
+    close = difflib.get_close_matches(str(word), list(known), n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def config_error(exc: ValidationError, source: str | None, overrides=()) -> BadInput:
     errors = exc.errors()
     # prefer the most specific error of a union (the deepest location)
     err = max(errors, key=lambda e: len(e["loc"]))
-    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p in ("str", "list[str]", "RoutineSpec", "DomainFiles", "PluginSection"))))
+    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p in _UNION_TAGS)))
     dotted = ".".join(map(str, loc)) or "(top level)"
     if err["type"] == "extra_forbidden":
-        msg = f"unknown key {dotted!r}"
+        msg = f"unknown key {dotted!r}" + did_you_mean(loc[-1], _known_keys(loc[:-1]))
     elif err["type"] == "missing":
         msg = f"missing key {dotted!r}"
     else:
@@ -242,18 +420,22 @@ def config_error(exc: ValidationError, source: str | None) -> BadInput:
     more = len({e['loc'][0] for e in errors if e['loc']}) - 1
     if more > 0:
         msg += f" (and {more} more)"
-    return BadInput(msg, where(source, loc) if source else None)
+    given = list(overrides)
+    at = blame(given, loc) or (_blame_missing(given, loc) if err["type"] == "missing" else None)
+    return BadInput(msg, at or (where(source, loc) if source else None))
 
 
 def load_config(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Config:
-    """Read a YAML config, apply ``--set`` overrides, validate it."""
+    """Read a YAML config, apply ``--set`` overrides in order, validate it. What an
+    override left out (``--set anticipator=oracle`` drops the llm's ``model``) is in
+    ``cfg.notes``."""
     data = load_yaml(path, "config file")
     if data is None:
         data = {}
     if not isinstance(data, dict):
         raise BadInput("a config is a YAML mapping of keys", str(path))
     data = _normalise(data)
-    for text in overrides:
-        keys, value = parse_override(text)
-        set_key(data, keys, value)
-    return validate_config(data, str(path))
+    notes = [n for n in (apply_override(data, text) for text in overrides) if n]
+    cfg = validate_config(data, str(path), overrides)
+    cfg._notes = notes
+    return cfg

@@ -40,6 +40,7 @@ class Trial:
     repetition: int = 0
     seed: int = 0
     options: dict[str, Any] = field(default_factory=dict)  # experiment.options (kind-specific)
+    overrides: list[str] = field(default_factory=list)  # the --set texts, so that errors blame them
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -70,7 +71,7 @@ def expand(cfg: Config) -> list[Trial]:
                 data["routine"]["seed"] = data["routine"].get("seed", 1) + rep
             data["history"]["seed"] = data["history"].get("seed", 1) + rep
             try:
-                trial_cfg = validate_config(data, cfg.source)
+                trial_cfg = validate_config(data, cfg.source, cfg.overrides)
             except BadInput as exc:
                 raise BadInput(f"experiment cell {cell}: {exc.message}", exc.where) from None
             key = f"{exp.kind}:{trial_cfg.digest()}:{rep}"
@@ -78,7 +79,7 @@ def expand(cfg: Config) -> list[Trial]:
                 key += ":" + hashlib.sha256(json.dumps(exp.options, sort_keys=True, default=str).encode()).hexdigest()[:8]
             trials.append(
                 Trial(key, exp.kind, trial_cfg.model_dump(mode="json", exclude={"source"}), cfg.source, cell, rep,
-                      cfg.seed + rep, exp.options)
+                      cfg.seed + rep, exp.options, cfg.overrides)
             )
     return trials
 
@@ -88,7 +89,7 @@ def expand(cfg: Config) -> list[Trial]:
 def setup_for(trial: Trial | dict) -> Setup:
     """The Setup of a trial's config, built once per process and reused."""
     t = trial if isinstance(trial, Trial) else Trial(**trial)
-    return setup_of(t.config, t.source)
+    return setup_of(t.config, t.source, t.overrides)
 
 
 def episode_trial(trial: Trial, progress: Callable | None = None) -> dict[str, Any]:

@@ -44,7 +44,7 @@ def test_yaml_syntax_error_names_the_line(tmp_path, command):
 def test_unknown_key_names_key_and_line(tmp_path):
     path = write(tmp_path, GOOD + "comprae: [myopic]\n")
     line = one_error(run_aa("validate", str(path)))
-    assert line == f"error: {path}:6: unknown key 'comprae'"
+    assert line == f"error: {path}:6: unknown key 'comprae'; did you mean 'compare'?"
 
 
 def test_wrong_type(tmp_path):

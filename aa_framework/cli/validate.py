@@ -7,20 +7,20 @@ from pathlib import Path
 import click
 
 from ..errors import AAError, BadInput
+from .common import SET_HELP, load
 
 
 @click.command("validate")
 @click.argument("config", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="Override a config key.")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help=SET_HELP)
 def command(config: Path, overrides: tuple[str, ...]) -> None:
     """Check CONFIG without running it: the YAML, every key, the plugins it names and their
     options, the domain's task library and scenes against its PDDL, and the experiment's
     sweep. Lists every problem found, one `error:` line each; exit status 2 if any."""
-    from ..config import load_config
     from ..pipeline import expand
     from ..setup import build
 
-    cfg = load_config(config, overrides)
+    cfg = load(config, overrides)
     problems: list[str] = []
     setup = None
     try:
