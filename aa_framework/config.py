@@ -205,7 +205,10 @@ def parse_override(text: str) -> tuple[list[str], Any]:
         value = yaml.safe_load(raw) if raw.strip() else ""
     except yaml.YAMLError:
         value = raw
-    return key.strip().split("."), value
+    keys = key.strip().split(".")
+    if keys[:2] == ["experiment", "sweep"] and len(keys) > 3:  # a sweep's keys are dotted themselves
+        keys = [*keys[:2], ".".join(keys[2:])]
+    return keys, value
 
 
 _SHORT = ("anticipator", "planner", "executor", "domain")  # `planner: NAME` is `planner: {plugin: NAME}`

@@ -184,19 +184,28 @@ def run(
     workers: int | None = None,
     on_trial: Callable[[dict, int, int], None] | None = None,
     progress: Callable | None = None,
+    fresh: bool = False,
 ) -> RunOutcome:
-    """Run (or resume) every trial of ``cfg`` into ``folder``, then summarise."""
+    """Run (or resume) every trial of ``cfg`` into ``folder``, then summarise. A folder that
+    holds trials of another config is refused (:mod:`aa_framework.runfolder`); ``fresh``
+    first removes what an earlier run wrote there."""
+    from . import runfolder
     from .report import rebuild
 
     out = Path(folder) if folder else cfg.resolve(cfg.output)
     trials = expand(cfg)
     # build once here so that bad input fails fast, before any trial runs
-    setup_for(trials[0])
+    first = setup_for(trials[0])
+    if fresh:
+        runfolder.start_afresh(out)
+    folder_config = runfolder.check(out, cfg, [t.key for t in trials], first.registry)
     store = ResultStore(out)
     done = store.done()
     todo = [t for t in trials if t.key not in done]
     exp = cfg.experiment or ExperimentSection()
     n_workers = workers or exp.workers
+    cells = [setup_for(t) for t in trials if t.repetition == trials[0].repetition]  # for their versions
+    runfolder.begin(out, cfg, folder_config, cells, n_workers, len(trials), len(todo))
     if n_workers <= 1 and exp.runner.plugin == "local" and not exp.runner.options:
         results = _inline(todo, progress)
     else:
@@ -218,6 +227,7 @@ def run(
                 on_trial(record, finished + len(failed), len(todo))
     except KeyboardInterrupt:
         interrupted = True
+    runfolder.end(out, finished, len(failed), interrupted)
     rebuild(out, cfg)  # summary.json, summary.md and the plots
     summary = json.loads((out / "summary.json").read_text())
     return RunOutcome(out, len(trials), len(trials) - len(todo), finished, failed, summary, interrupted)

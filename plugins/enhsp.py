@@ -18,7 +18,7 @@ import functools
 import shutil
 import tempfile
 import time
-from importlib import resources
+from importlib import metadata, resources
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -66,6 +66,10 @@ class Enhsp:
     def __init__(self, options: Options | None = None):
         self.options = options or self.Options()
         self.last_run = None
+
+    def versions(self) -> dict:
+        """What it runs on (recorded in the results folder's run.json and summary)."""
+        return {"engines": {n: metadata.version(n) for n in ("unified-planning", "up-enhsp")}}
 
     @property
     def configuration(self) -> str:

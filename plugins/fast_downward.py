@@ -26,7 +26,7 @@ import re
 import sys
 import tempfile
 import time
-from importlib import resources
+from importlib import metadata, resources
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -139,6 +139,10 @@ class FastDownward:
     def __init__(self, options: Options | None = None):
         self.options = options or self.Options()
         self.last_run = None  # the last EngineRun (with plan arrival times), for benchmarks
+
+    def versions(self) -> dict:
+        """What it runs on (recorded in the results folder's run.json and summary)."""
+        return {"engines": {n: metadata.version(n) for n in ("unified-planning", "up-fast-downward")}}
 
     @property
     def configuration(self) -> str:

@@ -340,6 +340,20 @@ class LLM:
         self._setup_done = False
         self._schema: bool | None = None
 
+    def versions(self) -> dict[str, Any]:
+        """What it runs on (recorded in the results folder's run.json and summary): litellm,
+        and for a local model its file with the file's SHA-256."""
+        from importlib import metadata
+
+        about: dict[str, Any] = {"engines": {"litellm": metadata.version("litellm")}, "models": [{"model": self.options.model}]}
+        if self.local:
+            from . import local_model
+
+            local = local_model.describe(self.options.model[len(LOCAL_PREFIX):])
+            about["engines"].update(local["engines"])
+            about["models"] = local["models"]
+        return about
+
     # --- what the pipeline calls
 
     def anticipate(self, request: AnticipationRequest) -> Anticipation:

@@ -313,6 +313,12 @@ class VirtualHome:
         _vh()  # a missing extra is a clear error when the executor is built
         self._session: Session | None = None
 
+    def versions(self) -> dict[str, Any]:
+        """What it runs on (recorded in the results folder's run.json and summary)."""
+        from importlib import metadata
+
+        return {"engines": {"virtualhome-eval": metadata.version("virtualhome-eval")}}
+
     def session(self, env: Environment, world: World, facts: frozenset[str]) -> tuple[Session, bool]:
         if env.domain_folder is None:
             raise BadInput("the virtualhome executor needs a domain folder with a mapping file")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -18,3 +19,23 @@ def load(config: Path, overrides: tuple[str, ...]):
     for note in cfg.notes:
         click.echo(f"note: {note}", err=True)
     return cfg
+
+
+def print_tables(rows: list[dict]) -> None:
+    """The results table(s) of ``rows`` (:func:`aa_framework.report.table_rows`): drawn by
+    rich on a terminal, plain text otherwise (a pipe, a log, CI)."""
+    from ..report import tables, text_table
+
+    for title, headers, cells in tables(rows):
+        if sys.stdout.isatty():
+            from rich.console import Console
+            from rich.table import Table
+
+            table = Table(title=title, title_justify="left")
+            for i, h in enumerate(headers):
+                table.add_column(h, justify="left" if h in ("cell", "agent") else "right")
+            for row in cells:
+                table.add_row(*row)
+            Console().print(table)
+        else:
+            click.echo(f"{title}\n{text_table(headers, cells)}\n")

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 from pathlib import Path
 
 import click
 
-from ..config import load_config
 from ..errors import RunError
+from .common import SET_HELP, load, print_tables
 
 
 def _interactive() -> bool:
@@ -20,41 +21,62 @@ def _interactive() -> bool:
 @click.argument("config", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("-o", "--output", "output", type=click.Path(file_okay=False, path_type=Path),
               help="Results folder (default: the config's `output`, relative to the config file).")
-@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-              help="Override a config key, e.g. --set planner.config=lama-first (repeatable).")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help=SET_HELP)
 @click.option("-j", "--workers", type=int, default=None, help="Trials at once (default: experiment.workers).")
+@click.option("--fresh", is_flag=True,
+              help="Start the folder afresh: first delete what earlier runs wrote there (results, summaries, plots).")
+@click.option("--dry-run", is_flag=True,
+              help="Print the resolved config and the trials it makes (and which the folder has); run nothing.")
+@click.option("--json", "as_json", is_flag=True, help="Print the outcome and the results table as JSON, for scripts.")
 @click.option("--interactive", is_flag=True,
               help="Let a person type an interruption between steps (press Enter to go on).")
 @click.option("-q", "--quiet", is_flag=True, help="No progress display.")
-def command(config: Path, output: Path | None, overrides: tuple[str, ...], workers: int | None,
-            interactive: bool, quiet: bool) -> None:
-    """Run CONFIG: today's episode (or the config's experiment) with the plugins it names.
+def command(config: Path, output: Path | None, overrides: tuple[str, ...], workers: int | None, fresh: bool,
+            dry_run: bool, as_json: bool, interactive: bool, quiet: bool) -> None:
+    """Run CONFIG: today's episode (or the config's experiment) with the plugins it names,
+    then print the results table (per cell and agent: execution time, plan length, ratio to
+    the myopic run, anticipations right).
 
     Writes DIR/results.jsonl (one record per finished episode or trial, flushed as it
-    finishes), DIR/summary.json and DIR/summary.md. Running again into the same DIR
-    resumes: finished trials are skipped, nothing is repeated or duplicated.
+    finishes), DIR/summary.json, DIR/summary.md, the plots, and DIR/config.yaml and
+    DIR/run.json (the resolved config, the overrides, versions, machine). Running again
+    into the same DIR resumes: finished trials are skipped, nothing is repeated. A DIR that
+    holds trials of another config is refused (exit status 2): use --fresh or -o.
 
     \b
     Examples:
       aa run configs/default.yaml
-      aa run configs/paper/planning-fast.yaml -o runs/planning -j 2
-      aa run configs/default.yaml --set anticipator=oracle --set compare=[]
+      aa run configs/default.yaml --set anticipator=oracle -o runs/oracle
+      aa run configs/paper/planning-fast.yaml -j 2 --dry-run
     """
     from .. import pipeline
     from .progress import Progress
 
-    cfg = load_config(config, overrides)
-    show = _interactive() and not quiet and not interactive
-    with Progress(enabled=show) as progress:
-        step_cb = progress.step if show else None
+    cfg = load(config, overrides)
+    if dry_run:
+        from .dryrun import show
+
+        show(cfg, output, fresh, as_json)
+        return
+    show_progress = _interactive() and not quiet and not interactive
+    with Progress(enabled=show_progress) as progress:
+        step_cb = progress.step if show_progress else None
         if interactive:
             step_cb = progress.interactive_step(cfg)
             workers = 1  # a person answers one episode at a time
-        outcome = pipeline.run(cfg, output, workers=workers, on_trial=progress.trial, progress=step_cb)
-    click.echo(
-        f"{outcome.finished} trial(s) finished, {outcome.skipped} already done, "
-        f"{len(outcome.failed)} failed -> {outcome.folder}/summary.md"
-    )
+        outcome = pipeline.run(cfg, output, workers=workers, on_trial=progress.trial, progress=step_cb, fresh=fresh)
+    rows = outcome.summary.get("table", [])
+    line = (f"{outcome.finished} trial(s) finished, {outcome.skipped} already done, "
+            f"{len(outcome.failed)} failed -> {outcome.folder}/summary.md")
+    if as_json:
+        click.echo(json.dumps({
+            "folder": str(outcome.folder), "trials": outcome.total, "finished": outcome.finished,
+            "skipped": outcome.skipped, "failed": len(outcome.failed), "interrupted": outcome.interrupted,
+            "summary": str(outcome.folder / "summary.md"), "table": rows,
+        }, indent=2, default=str))
+    else:
+        print_tables(rows)
+        click.echo(line)
     if outcome.interrupted:
         raise RunError(f"interrupted; rerun the same command to resume from {outcome.folder}")
     if outcome.failed:
