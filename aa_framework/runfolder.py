@@ -168,21 +168,26 @@ def cell_config(info: dict[str, Any], record: dict[str, Any]) -> Config | None:
         return None
 
 
-def done_keys(folder: str | Path) -> set[str]:
-    """The keys of the trials in the folder's ``results.jsonl``, read without writing
-    anything (a line cut short is skipped)."""
+def read(folder: str | Path) -> list[dict[str, Any]]:
+    """The records of the folder's ``results.jsonl``, read without writing anything (a
+    line cut short by a killed process is skipped)."""
     path = Path(folder) / "results.jsonl"
-    keys: set[str] = set()
+    out: list[dict[str, Any]] = []
     if not path.is_file():
-        return keys
+        return out
     for line in path.read_text().splitlines():
         try:
             record = json.loads(line)
         except ValueError:
             continue
-        if isinstance(record, dict) and "key" in record:
-            keys.add(record["key"])
-    return keys
+        if isinstance(record, dict):
+            out.append(record)
+    return out
+
+
+def done_keys(folder: str | Path) -> set[str]:
+    """The keys of the trials in the folder's ``results.jsonl``."""
+    return {r["key"] for r in read(folder) if "key" in r}
 
 
 def check(folder: str | Path, cfg: Config, keys: Iterable[str], registry: Any = None) -> dict[str, Any]:

@@ -17,7 +17,7 @@ class Context:
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
-@click.option("--debug", is_flag=True, help="Show tracebacks instead of one-line errors.")
+@click.option("--debug", is_flag=True, help="Show tracebacks instead of one-line errors (anywhere on the line).")
 @click.version_option(package_name="aa-framework", prog_name="aa")
 @click.pass_context
 def cli(ctx: click.Context, debug: bool) -> None:
@@ -29,6 +29,7 @@ def cli(ctx: click.Context, debug: bool) -> None:
       aa run configs/default.yaml      run the offline default episode
       aa plugins                       what is installed
       aa validate CONFIG               check a config before a long run
+      aa show DIR                      look inside a results folder
 
     Exit status: 0 done, 1 the run failed, 2 bad input.
     """
@@ -36,9 +37,9 @@ def cli(ctx: click.Context, debug: bool) -> None:
 
 
 def _register_commands() -> None:
-    from . import plan, plugins, report, run, schema, validate
+    from . import plan, plugins, report, run, schema, show, tasks, validate
 
-    for module in (run, validate, plugins, plan, schema, report):
+    for module in (run, validate, show, tasks, plugins, plan, schema, report):
         cli.add_command(module.command)
 
 
@@ -54,9 +55,14 @@ def _error(message: str) -> None:
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the ``aa`` script: one-line errors, DESIGN.md's exit statuses."""
     args = list(sys.argv[1:] if argv is None else argv)
-    if not [a for a in args if a != "--debug"]:
+    # --debug is accepted anywhere on the line (before a `--`), not only before the command
+    cut = args.index("--") if "--" in args else len(args)
+    debug = "--debug" in args[:cut] or bool(os.environ.get("AA_DEBUG"))
+    args = [a for a in args[:cut] if a != "--debug"] + args[cut:]
+    if not args:
         args.append("--help")
-    debug = "--debug" in args or bool(os.environ.get("AA_DEBUG"))
+    if debug:
+        args.insert(0, "--debug")
     try:
         code = cli.main(args=args, prog_name="aa", standalone_mode=False)
     except AAError as exc:
