@@ -263,8 +263,8 @@ def _header(run: dict, trials: int) -> list[str]:
     if sd.get("seed") is not None:
         trial_seeds = sd.get("trials") or []
         shown = ", ".join(map(str, trial_seeds[:10])) + (", ..." if len(trial_seeds) > 10 else "")
-        lines.append(f"Seeds: seed {sd['seed']}, routine.seed {sd.get('routine.seed')}, history.seed "
-                     f"{sd.get('history.seed')} (repetition r adds r to each); the trials': {shown or 'none'}")
+        given = ", ".join(f"{k} {v}" for k, v in sd.items() if k != "trials" and v is not None)
+        lines.append(f"Seeds: {given} (repetition r adds r to each); the trials': {shown or 'none'}")
     lines.append(f"Trials: {trials}")
     return [line + "  " for line in lines[:-1]] + lines[-1:]
 

@@ -103,8 +103,12 @@ def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
 def differences(old: dict[str, Any], new: dict[str, Any]) -> list[str]:
     """The keys whose values differ in a way that changes the trials, as ``key: old -> new``."""
     a, b = (_flat(_split(x)[0]) for x in (old, new))
+    # a section whose plugin changed is one difference, not one per option
+    switched = [k[: -len(".plugin")] for k in set(a) | set(b) if k.endswith(".plugin") and a.get(k) != b.get(k)]
     out = []
-    for key in sorted(set(a) | set(b)):
+    for key in sorted(set(a) | set(b), key=lambda k: (not k.endswith(".plugin"), k)):
+        if any(key.startswith(s + ".") and key != s + ".plugin" for s in switched):
+            continue
         if a.get(key, "(unset)") != b.get(key, "(unset)"):
             out.append(f"{key}: {_short(a.get(key, '(unset)'))} -> {_short(b.get(key, '(unset)'))}")
     return out
@@ -195,7 +199,7 @@ def check(folder: str | Path, cfg: Config, keys: Iterable[str], registry: Any = 
     holds trials of another config (the message names the keys that differ and the way out)."""
     folder = Path(folder)
     new = resolved(cfg, registry)
-    way_out = "aa run --fresh starts the folder afresh (deleting its results), -o DIR writes elsewhere"
+    way_out = "use --fresh to start it afresh (its results are deleted) or -o DIR to write elsewhere"
     old = load(folder).get("resolved")
     have = done_keys(folder)
     if not have:  # nothing to mix with

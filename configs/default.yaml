@@ -3,8 +3,8 @@
 # `make run` installs; without it, `pip install 'aa-framework[local]'`), planned jointly by
 # Fast Downward, executed in the PDDL simulator, and compared with the myopic agent.
 #
-#   aa run configs/default.yaml            results in runs/default/
-#   aa run configs/default.yaml --set anticipator=oracle    the same day, anticipated perfectly
+#   aa run configs/default.yaml                                           results in runs/default/
+#   aa run configs/default.yaml --set anticipator=oracle -o runs/oracle    the same day, anticipated perfectly
 #
 # Every key is explained in docs/config.md.
 

@@ -25,6 +25,19 @@ def run_aa(*args: str, cwd: Path | None = None, env: dict | None = None, python:
     )
 
 
+# a household day that runs in seconds: three tasks, the oracle, lama-first, the simulator
+SMALL_DAY = """\
+domain: household
+routine: [get_vegetable, clean_vegetable, collect_dirty_dishes]
+history: {days: 0}
+anticipator: {plugin: oracle, horizon: 2, fallback: null}
+planner: {plugin: fast-downward, config: lama-first, time_limit: 20}
+executor: {plugin: simulator}
+compare: [myopic]
+output: out
+"""
+
+
 @pytest.fixture
 def aa():
     return run_aa

@@ -28,14 +28,27 @@ def print_tables(rows: list[dict]) -> None:
 
     for title, headers, cells in tables(rows):
         if sys.stdout.isatty():
+            from rich import box
             from rich.console import Console
             from rich.table import Table
 
-            table = Table(title=title, title_justify="left")
-            for i, h in enumerate(headers):
-                table.add_column(h, justify="left" if h in ("cell", "agent") else "right")
+            table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, collapse_padding=True)
+            for h in headers:
+                table.add_column(_two_lines(h), justify="left" if h in ("cell", "agent") else "right",
+                                 no_wrap=h != "cell")
             for row in cells:
                 table.add_row(*row)
             Console().print(table)
         else:
             click.echo(f"{title}\n{text_table(headers, cells)}\n")
+
+
+def _two_lines(header: str) -> str:
+    """A header broken at the space that makes its longest line shortest (so that a table
+    fits a terminal without wrapping its figures)."""
+    words = header.split(" ")
+    splits = [(" ".join(words[:i]), " ".join(words[i:])) for i in range(1, len(words))]
+    if not splits:
+        return header
+    first, second = min(splits, key=lambda pair: max(len(pair[0]), len(pair[1])))
+    return f"{first}\n{second}"

@@ -7,7 +7,7 @@
 # POC, KRCC, incorrect, repeats, success.
 #
 #   aa run configs/paper/anticipation.yaml                       offline: local/smollm2
-#   aa run configs/paper/anticipation.yaml \
+#   aa run configs/paper/anticipation.yaml -o runs/paper/anticipation-gpt-4o \
 #     --set experiment.sweep.anticipator='[{plugin: llm, model: gpt-4o, examples: false}, {plugin: llm, model: gpt-4o, examples: true}, {plugin: markov}]'
 #
 # The model of a cell is its `model` (a litellm model string; see configs/providers/).

@@ -8,7 +8,7 @@
 # 20 experiments, as in the paper (GPT-3.5-turbo 0.65, GPT-4 0.8).
 #
 #   aa run configs/paper/context.yaml
-#   aa run configs/paper/context.yaml --set experiment.sweep.anticipator='[{plugin: llm, model: gpt-4o, examples: true}]'
+#   aa run configs/paper/context.yaml -o runs/paper/context-gpt-4o --set experiment.sweep.anticipator='[{plugin: llm, model: gpt-4o, examples: true}]'
 
 domain: household
 scene: default

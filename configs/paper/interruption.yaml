@@ -6,7 +6,7 @@
 # the tasks before and after, what was dropped, and the plans before and after.
 #
 #   aa run configs/paper/interruption.yaml
-#   aa run configs/paper/interruption.yaml --set 'interruptions.0.tasks=null'    ask the anticipator instead
+#   aa run configs/paper/interruption.yaml --set 'interruptions.0.tasks=null' -o runs/paper/interruption-asked    ask the anticipator instead
 #   aa run configs/paper/interruption.yaml --interactive                         type your own interruption
 
 domain: household
