@@ -1,17 +1,22 @@
-"""Summaries of a results folder: ``summary.json``, ``summary.md`` and PNG plots.
+"""Summaries of a results folder: ``summary.json``, ``summary.md``, the results table and
+PNG plots.
 
-``summarise(records, cfg)`` is called at the end of every ``aa run``; each experiment
-kind contributes its own tables (:data:`aa_framework.experiments.SUMMARISERS`).
+``summarise(records, cfg, info)`` is called at the end of every ``aa run``; each
+experiment kind contributes its own tables (:data:`aa_framework.experiments.SUMMARISERS`),
+and :func:`table_rows` the results table that ``aa run`` prints (``summary.json``'s
+``table``). The header names the config, overrides, plugins, start, machine, seeds and
+versions, from the folder's ``run.json`` (:mod:`aa_framework.runfolder`).
 ``rebuild(folder)`` (``aa report DIR``) reads ``results.jsonl`` again and rewrites the
 summaries and the plots:
 
 - ``ratio_to_myopic.png``: the paper's Fig. 5, execution time and plan length of each
-  trial as a fraction of its own myopic run, against the number of anticipated tasks,
-  one line per planner configuration (sweeps of kind ``episodes`` over horizons);
-- ``execution_time.png``: mean execution time and plan length per horizon, with the
-  paper's Table III beside;
+  trial as a fraction of its own myopic run, against the number of anticipated tasks:
+  each pair as a dot, mean ± standard deviation and n per horizon, one colour per cell;
+- ``execution_time.png``: mean execution time and plan length per horizon (± standard
+  deviation, n), with the paper's Table III beside;
 - ``anticipation.png``: the anticipation measures per cell (kind ``anticipation``);
-- ``context.png``: success, kept and added per cell (kind ``context``).
+- ``context.png``: success, kept and added per cell (kind ``context``);
+- ``timeline.png``: the first trial's episodes over time (:mod:`aa_framework.timeline`).
 """
 
 from __future__ import annotations
@@ -457,6 +462,7 @@ def plot_ratios(summary: dict, path: Path) -> None:
             for x, m, n in zip(xs, ms, ns):
                 ax.annotate(f"n={n}", (x, m), textcoords="offset points", xytext=(5, 4), fontsize=7, color=colour)
         ax.axhline(1.0, color="grey", lw=0.8, ls=":", label="myopic (= 1)")
+        ax.margins(y=0.15)
         if 6 in horizons:
             paper = {"execution_time": 0.69, "plan_length": 0.88}[key]
             ax.plot([6], [paper], marker="*", ms=11, ls="", color="black", label="the paper, AT-1 at 6")
@@ -464,7 +470,9 @@ def plot_ratios(summary: dict, path: Path) -> None:
         ax.set_ylabel(f"{what} / paired myopic run")
         ax.set_title(f"{what}, ratio to the paired myopic run", fontsize=9)
     axes[0].legend(fontsize=7)
-    _title(fig, summary, "mean ± standard deviation over paired repetitions; dots: each pair")
+    repeated = len({(x["group"], x["horizon"], x["repetition"]) for x in pairs}) > len({(x["group"], x["horizon"]) for x in pairs})
+    _title(fig, summary, "mean ± standard deviation over paired repetitions; dots: each pair" if repeated
+           else "one pair per point (no repetitions, so no spread)")
     fig.savefig(path, dpi=110)
 
 
@@ -503,6 +511,7 @@ def plot_execution(summary: dict, path: Path) -> None:
                 ax.plot([x for x, _ in ref], [y for _, y in ref], marker="s", ls="--", color=colour, alpha=0.5,
                         label=f"the paper, {paper[(group, ref[0][0])]['paper_name']}")
         _horizon_axis(ax, horizons)
+        ax.margins(y=0.15)
         ax.set_ylabel(what)
         ax.set_title(what.split(" (")[0] + " per horizon (0: myopic)", fontsize=9)
     axes[0].legend(fontsize=7)

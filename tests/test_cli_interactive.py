@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import json
 
+import pytest
 import yaml
 
 from conftest import run_aa
 
 
+@pytest.mark.slow
 def test_a_typed_line_interrupts_after_that_step(tmp_path):
     config = tmp_path / "day.yaml"
     config.write_text(yaml.safe_dump({

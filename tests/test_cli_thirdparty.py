@@ -13,6 +13,8 @@ import yaml
 from conftest import make_venv, pip_install, run_aa
 from thirdparty.make import BROKEN, DUPLICATE, HELLO, write_package
 
+pytestmark = pytest.mark.slow  # builds virtual environments and installs packages into them
+
 
 @pytest.fixture(scope="module")
 def hello_env(tmp_path_factory) -> Path:

@@ -14,6 +14,8 @@ import yaml
 
 from conftest import ROOT, make_venv, run_aa
 
+pytestmark = pytest.mark.slow  # builds a wheel and installs it
+
 
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory) -> Path:

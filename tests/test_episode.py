@@ -321,6 +321,7 @@ def household():
     }))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("anticipate", [False, True])
 def test_household_episode(household, anticipate):
     record = run_episode(household, HOUSEHOLD_ROUTINE, [], anticipate=anticipate, seed=1)
@@ -331,6 +332,7 @@ def test_household_episode(household, anticipate):
     assert [t["task"] for t in agent_free] == ["run_dishwasher"]  # an ordinary goal here
 
 
+@pytest.mark.slow
 def test_household_interruption(household):
     record = run_episode(household, HOUSEHOLD_ROUTINE, [], anticipate=True, seed=1,
                          interruptions=household.config.interruptions)

@@ -110,6 +110,7 @@ def _activities():
 # --------------------------------------------------------------------------- runners
 
 
+@pytest.mark.slow
 def test_anticipation_sweep_on_local_processes(tmp_path):
     cfg = load_config(write(tmp_path, ANTICIPATION))
     outcome = pipeline.run(cfg, tmp_path / "out", workers=2)
@@ -125,6 +126,7 @@ def nap(seconds: float) -> tuple[float, int]:
     return seconds, os.getpid()
 
 
+@pytest.mark.slow
 def test_local_runner_yields_as_trials_finish():
     from aa_plugins.local_runner import LocalRunner
 
@@ -136,6 +138,7 @@ def test_local_runner_yields_as_trials_finish():
     assert len(pids) == 2 and os.getpid() not in pids
 
 
+@pytest.mark.slow
 def test_anticipation_sweep_on_ray(tmp_path):
     ray = pytest.importorskip("ray", reason="the ray runner needs the [ray] extra (pip install 'aa-framework[ray]')")
     data = json.loads(json.dumps(ANTICIPATION))
@@ -151,6 +154,7 @@ def test_anticipation_sweep_on_ray(tmp_path):
     check_anticipation_records(records(tmp_path / "out"), reps=3, per_trial=2)
 
 
+@pytest.mark.slow
 def test_ray_runner_joins_a_running_cluster(tmp_path):
     pytest.importorskip("ray", reason="the ray runner needs the [ray] extra (pip install 'aa-framework[ray]')")
     ray_bin = Path(sys.executable).parent / "ray"
@@ -234,6 +238,7 @@ def test_bad_experiment_options_are_one_line_errors(tmp_path):
     assert "unknown task 'set_up_laptopp'" in failed[0]["error"] and "set_up_laptop" in failed[0]["error"]
 
 
+@pytest.mark.slow
 def test_planning_sweep_pairs_ratios_with_the_myopic_cell(tmp_path):
     cfg = load_config(write(tmp_path, PLANNING))
     outcome = pipeline.run(cfg, tmp_path / "out")
@@ -273,6 +278,7 @@ def _wait_for_records(path: Path, n: int, proc: subprocess.Popen, timeout: float
     pytest.fail(f"no {n} records after {timeout} s")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("how", ["kill -9 the whole run", "ctrl-c with two workers"])
 def test_a_killed_sweep_resumes_without_losing_or_repeating(tmp_path, how):
     data = json.loads(json.dumps(PLANNING))
@@ -307,13 +313,17 @@ def test_a_killed_sweep_resumes_without_losing_or_repeating(tmp_path, how):
 # --------------------------------------------------------------------------- reports
 
 
+@pytest.mark.slow
 def test_rebuild_report_from_results(tmp_path):
     cfg = load_config(write(tmp_path, PLANNING))
     pipeline.run(cfg, tmp_path / "out")
     out = tmp_path / "out"
-    # merge an anticipation sweep into the same folder, then rebuild from results.jsonl
+    # merge an anticipation sweep's results into the folder (a run of another config there
+    # is refused), then rebuild from results.jsonl
     acfg = load_config(write(tmp_path, ANTICIPATION, "a.yaml"))
-    pipeline.run(acfg, out)
+    pipeline.run(acfg, tmp_path / "a")
+    with (out / "results.jsonl").open("a") as fh:
+        fh.write((tmp_path / "a" / "results.jsonl").read_text())
     for f in ("summary.json", "summary.md"):
         (out / f).unlink()
     written = report.rebuild(out)
@@ -333,6 +343,7 @@ def test_rebuild_report_from_results(tmp_path):
     assert "![ratio_to_myopic.png](ratio_to_myopic.png)" in md
 
 
+@pytest.mark.slow
 def test_aa_report_command(tmp_path, aa):
     cfg = load_config(write(tmp_path, ANTICIPATION))
     pipeline.run(cfg, tmp_path / "out")

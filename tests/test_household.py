@@ -202,6 +202,7 @@ def test_scene_scale_and_capacity(household):
 # ----------------------------------------------------------------------------- planning
 
 
+@pytest.mark.slow
 def test_every_task_alone_from_the_default_scene(household):
     scene = household.scene("default")
     facts = scene.state().facts
@@ -213,6 +214,7 @@ def test_every_task_alone_from_the_default_scene(household):
             assert 1 <= len(steps) <= 60 and cost > 0, task.id
 
 
+@pytest.mark.slow
 def test_every_task_from_the_states_routine_prefixes_leave(household):
     """Myopic days: each task planned alone from the state the earlier tasks' plans left;
     no plan undoes an earlier task."""
@@ -233,6 +235,7 @@ def test_every_task_from_the_states_routine_prefixes_leave(household):
         assert all(g in end for g in household.goal_of(routine))
 
 
+@pytest.mark.slow
 def test_every_activity_in_one_plan(household):
     scene = household.scene("default")
     lib = household.tasks()
@@ -241,6 +244,7 @@ def test_every_activity_in_one_plan(household):
     assert all(len(steps) > 0 for steps, _, _ in results)
 
 
+@pytest.mark.slow
 def test_whole_routines_and_all_tasks_in_every_scene(household):
     """The goals of any set of tasks are consistent: all 34 at once are solvable in every
     scene (so every subset is too), and so are whole sampled routines. unified-planning's

@@ -19,6 +19,7 @@ from aa_plugins.llm import allowed_next
 from llm_server import small_library
 
 pytestmark = [
+    pytest.mark.slow,  # starts a model server
     pytest.mark.local_llm,
     pytest.mark.skipif(
         importlib.util.find_spec("llama_cpp") is None or importlib.util.find_spec("fastapi") is None

@@ -78,6 +78,7 @@ def household_optimum(household):
     return problem, result
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("config", FD_CONFIGS)
 def test_fast_downward_household(config, household, household_optimum):
     problem, optimum = household_optimum
@@ -101,6 +102,7 @@ def test_household_costs_come_from_the_domain(household, household_optimum):
     assert checked > 0 or not any(k.startswith("(travel") for k in scene.numeric)
 
 
+@pytest.mark.slow
 def test_enhsp_household(household, household_optimum):
     problem, optimum = household_optimum
     result = planner("enhsp").solve(problem, 20)
@@ -237,6 +239,7 @@ def test_enhsp_timeout_is_enforced_from_outside():
     assert group_alive(enhsp.last_run.pgid) == []
 
 
+@pytest.mark.slow
 def test_anytime_keeps_the_best_plan_at_the_limit():
     fd = planner("fast-downward", config="seq-sat-lama-2011")
     problem = pair("kitchen-domain", "kitchen-hard")
@@ -295,6 +298,7 @@ def test_options_are_checked():
         planner("enhsp", heuristics="hadd")
 
 
+@pytest.mark.slow
 def test_lama_cost_first_falls_back_to_lama_first_on_a_goal_it_gets_lost_in(household):
     # every household task at once: the cost-aware search finds nothing in 5 s, unit-cost
     # LAMA finds a plan in about a second
