@@ -1,12 +1,15 @@
-"""What every planner plugin shares: reading PDDL with unified-planning, validating plans and
+"""What every planner plugin shares: reading and checking PDDL once, validating plans and
 recomputing their cost, compiling soft goals away, and running an engine under a hard limit.
 
-- :func:`up_problem` parses a :class:`PlanningProblem` with unified-planning (on a private
-  environment with ``error_used_name = False``, so an action and a predicate may share a
-  name). The parsed domain is cached per domain text; malformed PDDL is a :class:`BadInput`
-  that names the file and line.
-- :func:`validate` replays a plan in unified-planning's sequential simulator and recomputes its
-  cost from the domain's action costs, whatever the engine claimed.
+- :func:`checked` reads a :class:`PlanningProblem`'s PDDL once (cached per text) and checks it
+  the way Fast Downward reads it: what FD rejects is a :class:`BadInput` with file and line;
+  initial facts whose arguments do not fit their predicate's types are left out (no action
+  can use them) and :func:`warn_left_out` says so in one :class:`IllTypedFacts` warning.
+- :func:`validate` replays a plan in the project's own simulator (:mod:`aa_framework.simulation`)
+  and recomputes its cost from the domain's action costs, whatever the engine claimed;
+  ``validator="unified-planning"`` uses unified-planning's sequential simulator instead (the
+  tests cross-check the two). :func:`up_problem` is unified-planning's reading of a problem,
+  through its public reader only.
 - :func:`compile_soft_goals` turns soft goals into plain PDDL (Keyes & Gerevini's compilation):
   after the agent's own actions end, each soft goal is either *collected* (its atoms hold, cost
   0) or *forgone* at the price of its utility. :func:`finish` maps the plan back, reports the
@@ -21,26 +24,53 @@ from __future__ import annotations
 import functools
 import math
 import os
+import select
 import signal
 import subprocess
 import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from .errors import BadInput
 from .model import PlanningProblem, PlanResult, PlanStatus, PlanStep, SoftGoal, atom, atom_terms
-from .pddl import parse_sexpr, read_text, unparse
+from .simulation import StepError, World, replay
+from .pddl import CheckedPair, check_pair, parse_sexpr, read_text, unparse
 
 # ----------------------------------------------------------------------------- reading
 
 
+class IllTypedFacts(UserWarning):
+    """Initial facts left out of a problem: their arguments do not fit the predicate's types."""
+
+
+@functools.lru_cache(maxsize=64)
+def _checked(domain_text: str, problem_text: str, domain_where: str | None, problem_where: str | None) -> CheckedPair:
+    return check_pair(domain_text, problem_text, domain_where or "domain.pddl", problem_where or "problem.pddl")
+
+
+def checked(problem: PlanningProblem) -> CheckedPair:
+    """``problem`` read and checked as Fast Downward reads it (cached per text): a
+    :class:`BadInput` with file and line for what FD rejects; ill-typed initial facts left
+    out (:attr:`CheckedPair.left_out`, which no action can use)."""
+    return _checked(problem.domain, problem.problem, problem.domain_path, problem.problem_path)
+
+
+def warn_left_out(problem: PlanningProblem) -> CheckedPair:
+    """:func:`checked`, with one :class:`IllTypedFacts` warning when facts are left out."""
+    pair = checked(problem)
+    message = pair.warning(problem.problem_path)
+    if message:
+        warnings.warn(IllTypedFacts(message), stacklevel=2)
+    return pair
+
+
 @functools.lru_cache(maxsize=1)
 def up_environment():
-    """The unified-planning environment the framework parses with: the global one (parts of
-    unified-planning's reader assume it), with ``error_used_name`` off so that names may be
-    shared by an action and a predicate, as PDDL allows."""
+    """The unified-planning environment of the unified-planning validator: the global one
+    (parts of unified-planning's reader assume it), with ``error_used_name`` off so that
+    names may be shared by an action and a predicate, as PDDL allows."""
     from unified_planning.environment import get_environment
 
     env = get_environment()
@@ -49,57 +79,24 @@ def up_environment():
     return env
 
 
-@functools.lru_cache(maxsize=1)
-def _reader():
+@functools.lru_cache(maxsize=32)
+def _up_parse(domain_text: str, problem_text: str, where: str | None):
     from unified_planning.io import PDDLReader
 
-    return PDDLReader(environment=up_environment())
-
-
-def _parse_error(exc: Exception, what: str, where: str | None) -> BadInput:
-    line = getattr(exc, "lineno", None)
-    msg = getattr(exc, "msg", None) or _first_line(exc)
-    place = where or what
-    if line is not None:
-        place = f"{place}:{line}"
-    return BadInput(f"unified-planning cannot read this {what}: {msg}", place)
-
-
-@functools.lru_cache(maxsize=16)
-def _domain_parse(domain_text: str, where: str | None):
-    from unified_planning.io.utils import parse_string
-
-    reader = _reader()
-    text = domain_text.replace("\t", " ").lower()
-    try:
-        return parse_string(reader._pp_domain, text, parse_all=True), text
-    except Exception as exc:  # pyparsing.ParseException and friends
-        raise _parse_error(exc, "PDDL domain", where) from None
-
-
-@functools.lru_cache(maxsize=64)
-def _problem_parse(domain_text: str, problem_text: str, domain_where: str | None, problem_where: str | None):
-    from unified_planning.io.utils import parse_string
-
-    reader = _reader()
-    domain_res, domain_lower = _domain_parse(domain_text, domain_where)
-    text = problem_text.replace("\t", " ").lower()
-    try:
-        problem_res = parse_string(reader._pp_problem, text, parse_all=True)
-    except Exception as exc:
-        raise _parse_error(exc, "PDDL problem", problem_where) from None
+    reader = PDDLReader(environment=up_environment())
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            return reader._parse_problem(domain_res, domain_lower, problem_res, text)
-    except Exception as exc:  # a semantic error: undeclared names, wrong arity...
-        where = problem_where or domain_where
+            return reader.parse_problem_string(domain_text, problem_text)
+    except Exception as exc:  # what our own check lets through but unified-planning refuses
         raise BadInput(f"unified-planning rejects this PDDL pair: {_first_line(exc)}", where) from None
 
 
 def up_problem(problem: PlanningProblem):
-    """The unified-planning ``Problem`` of ``problem`` (cached; do not modify it)."""
-    return _problem_parse(problem.domain, problem.problem, problem.domain_path, problem.problem_path)
+    """The unified-planning ``Problem`` of ``problem`` without its left-out facts (cached;
+    do not modify it). Only unified-planning's public reader is used."""
+    pair = checked(problem)
+    return _up_parse(problem.domain, pair.problem_text(), problem.problem_path or problem.domain_path)
 
 
 def load_problem(domain_path: str | Path, problem_path: str | Path, soft_goals: list[SoftGoal] | None = None) -> PlanningProblem:
@@ -160,13 +157,57 @@ def parse_plan(text: str) -> list[PlanStep]:
     return steps
 
 
-def validate(problem: PlanningProblem, steps: list[PlanStep], must_hold: list[str] | None = None) -> Validation:
+VALIDATORS = ("own", "unified-planning")
+
+
+def validate(problem: PlanningProblem, steps: list[PlanStep], must_hold: list[str] | None = None,
+             validator: str = "own") -> Validation:
     """Replay ``steps`` from the problem's initial state and recompute the cost.
 
     The plan is valid when every step is applicable and the goal (plus the atoms of
     ``must_hold``) holds at the end. The cost is the domain's: the sum of the action costs
     under ``(:metric minimize (total-cost))``, or the number of steps without a metric.
+
+    ``validator="own"`` replays it in :mod:`aa_framework.simulation` (microseconds a
+    step); a domain with numeric fluents beyond action costs, which that simulator does
+    not model, goes to unified-planning's. ``validator="unified-planning"`` always uses
+    unified-planning's sequential simulator (seconds to import).
     """
+    if validator not in VALIDATORS:
+        raise BadInput(f"unknown validator {validator!r} (known: {', '.join(VALIDATORS)})")
+    if validator == "own":
+        pair = checked(problem)
+        try:
+            world = World(problem.domain, where=problem.domain_path or "domain.pddl",
+                          objects=pair.problem.objects, numeric=pair.problem.numeric)
+        except BadInput:  # numeric effects beyond total-cost: not this simulator's
+            return _validate_up(problem, steps, must_hold)
+        return _validate_own(world, pair, steps, must_hold)
+    return _validate_up(problem, steps, must_hold)
+
+
+def _validate_own(world: World, pair: CheckedPair, steps: list[PlanStep], must_hold: list[str] | None) -> Validation:
+    metric = pair.problem.metric or []
+    unit = not (metric[:1] == ["minimize"] and len(metric) > 1 and metric[1] in (["total-cost"], "total-cost"))
+    run = replay(world, frozenset(pair.problem.init), steps, unit_cost=unit)
+    if run.failed_step is not None:
+        i = run.failed_step
+        return Validation(False, step_costs=run.step_costs, failed_step=i, message=f"step {i + 1}: {run.error}")
+    try:
+        reached = world.holds(pair.problem.goal_expr, run.facts, {})
+    except StepError as exc:
+        return Validation(False, step_costs=run.step_costs, message=f"the goal cannot be evaluated: {exc}")
+    if not reached:
+        why = world.why_not(pair.problem.goal_expr, run.facts, {})
+        return Validation(False, step_costs=run.step_costs, message=f"the plan ends without the goal: {why}")
+    missing = [a for a in (must_hold or []) if atom(a) not in run.facts]
+    if missing:
+        return Validation(False, step_costs=run.step_costs, message=f"the plan ends without {', '.join(missing)}")
+    return Validation(True, cost=float(sum(run.step_costs)), step_costs=run.step_costs)
+
+
+def _validate_up(problem: PlanningProblem, steps: list[PlanStep], must_hold: list[str] | None = None) -> Validation:
+    """:func:`validate` with unified-planning's sequential simulator."""
     from unified_planning.engines.sequential_simulator import (
         UPSequentialSimulator,
         evaluate_quality_metric,
@@ -229,9 +270,9 @@ def _holds(up, state, text: str) -> bool:
     return state.get_value(em.FluentExp(fluent, objs)).bool_constant_value()
 
 
-def check_plan(problem: PlanningProblem, steps: list[PlanStep]) -> float:
+def check_plan(problem: PlanningProblem, steps: list[PlanStep], validator: str = "own") -> float:
     """The recomputed cost of a valid plan; :class:`InvalidPlan` (with the failing step) otherwise."""
-    v = validate(problem, steps)
+    v = validate(problem, steps, validator=validator)
     if not v.valid:
         raise InvalidPlan(v)
     assert v.cost is not None
@@ -385,41 +426,91 @@ class EngineRun:
 
 
 def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float = 2.0,
-               env: dict[str, str] | None = None, watch: str | None = None) -> EngineRun:
+               env: dict[str, str] | None = None, watch: str | None = None, *,
+               stdin: str | Path | None = None, cpu_limit: int | None = None, memory_limit: int | None = None,
+               enough: Callable[[], bool] | None = None) -> EngineRun:
     """Run ``cmd`` in a new process group; kill the whole group after ``time_limit + grace``
     seconds of wall clock (and in any case before returning). Files matching the glob
-    ``watch`` in ``cwd`` are noted with the time they appeared (plans of anytime engines)."""
+    ``watch`` in ``cwd`` are noted with the time they appeared (plans of anytime engines).
+
+    ``stdin`` is a file (in ``cwd``) to read from; ``cpu_limit`` (seconds) and
+    ``memory_limit`` (bytes) are set on the process as FD's driver sets them (RLIMIT_CPU,
+    RLIMIT_AS). Once ``time_limit`` has passed, ``enough()`` returning True ends the run
+    without the grace period (an anytime engine with a complete plan: it had its time)."""
     folder = Path(cwd)
     log_path = folder / "engine.log"
     start = time.monotonic()
-    deadline = start + time_limit + grace
+    limit_at = start + time_limit
+    deadline = limit_at + grace
     killed = False
     arrivals: dict[str, float] = {}
-    with open(log_path, "wb") as log:
+    with open(log_path, "wb") as log, open(folder / stdin if stdin else os.devnull, "rb") as source:
         proc = subprocess.Popen(cmd, cwd=cwd, stdout=log, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, start_new_session=True, env=env)
+                                stdin=source, start_new_session=True, env=env)
+        exited = _ExitWatch(proc)
         try:
+            _limit(proc.pid, cpu_limit, memory_limit)
             while True:
-                try:
-                    proc.wait(timeout=0.02 if watch else max(0.0, deadline - time.monotonic()))
+                wait = 0.02 if watch or enough else max(0.0, deadline - time.monotonic())
+                if exited(wait):
                     break
-                except subprocess.TimeoutExpired:
-                    pass
+                now = time.monotonic()
                 if watch:
-                    now = time.monotonic() - start
                     for p in folder.glob(watch):
-                        arrivals.setdefault(p.name, now)
-                if time.monotonic() >= deadline:
+                        arrivals.setdefault(p.name, now - start)
+                if now >= deadline or (enough is not None and now >= limit_at and enough()):
                     killed = True
                     break
         finally:
             _kill_group(proc)
+            exited.close()
     wall = time.monotonic() - start
     if watch:
         for p in folder.glob(watch):
             arrivals.setdefault(p.name, wall)
     text = log_path.read_text(errors="replace")
     return EngineRun(None if killed else proc.returncode, text, wall, killed, arrivals, proc.pid)
+
+
+class _ExitWatch:
+    """``watch(timeout)`` waits up to ``timeout`` s for ``proc`` to end and says whether it did.
+    On Linux a pidfd wakes it the moment the process ends (``Popen.wait(timeout)`` polls, up
+    to 50 ms late); elsewhere it falls back to that."""
+
+    def __init__(self, proc: subprocess.Popen):
+        self.proc = proc
+        try:
+            self.pidfd: int | None = os.pidfd_open(proc.pid)
+        except (AttributeError, OSError):
+            self.pidfd = None
+
+    def __call__(self, timeout: float) -> bool:
+        if self.pidfd is not None:
+            select.select([self.pidfd], [], [], timeout)
+        try:
+            self.proc.wait(timeout=0 if self.pidfd is not None else timeout)
+        except subprocess.TimeoutExpired:
+            return False
+        return True
+
+    def close(self) -> None:
+        if self.pidfd is not None:
+            os.close(self.pidfd)
+            self.pidfd = None
+
+
+def _limit(pid: int, cpu: int | None, memory: int | None) -> None:
+    """FD's driver's limits, set on a started process: soft CPU seconds (SIGXCPU, which FD
+    turns into its out-of-time exit code) with a hard limit a second later, and memory."""
+    import resource
+
+    try:
+        if cpu is not None:
+            resource.prlimit(pid, resource.RLIMIT_CPU, (cpu, cpu + 1))
+        if memory is not None:
+            resource.prlimit(pid, resource.RLIMIT_AS, (memory, memory))
+    except (ProcessLookupError, PermissionError, OSError):
+        pass  # gone already: nothing to limit
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -430,8 +521,17 @@ def _kill_group(proc: subprocess.Popen) -> None:
     except (ProcessLookupError, PermissionError):
         pass
     proc.wait()
-    deadline = time.monotonic() + 5.0
-    while _group_members(proc.pid) and time.monotonic() < deadline:
+    kill_group(proc.pid)
+
+
+def kill_group(pgid: int, wait: float = 5.0) -> None:
+    """SIGKILL the process group ``pgid`` and wait (up to ``wait`` s) until none of it runs."""
+    try:
+        os.killpg(pgid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    deadline = time.monotonic() + wait
+    while _group_members(pgid) and time.monotonic() < deadline:
         time.sleep(0.01)
 
 
@@ -471,6 +571,7 @@ def finish(
     log: str = "",
     command: list[str] | None = None,
     message: str | None = None,
+    validator: str = "own",
 ) -> PlanResult:
     """A :class:`PlanResult` from the engine's plans (best last): each plan is mapped back to
     the original problem and validated; the cheapest valid one is the result. Any invalid
@@ -485,7 +586,7 @@ def finish(
     best: tuple[float, list[PlanStep], list[str]] | None = None
     for raw in plans:
         steps, dropped = compiled.decompile(raw)
-        v = validate(compiled.original, steps, must_hold=compiled.kept_atoms(dropped))
+        v = validate(compiled.original, steps, must_hold=compiled.kept_atoms(dropped), validator=validator)
         if not v.valid:
             return PlanResult(status=PlanStatus.ERROR, message=f"{engine} returned an invalid plan: {v.message}",
                               steps=steps, log=tail(log), **base)
@@ -503,22 +604,48 @@ def plan_files(
     planner_name: str = "fast-downward",
     config: str | dict[str, Any] | None = None,
     time_limit: float = 30.0,
+    validator: str = "own",
 ) -> PlanResult:
     """Plan a PDDL pair with a registered planner: ``aa plan DOMAIN PROBLEM``.
 
     ``config`` is the planner's configuration name (``--config``, e.g. an FD alias) or a
-    dict of its options. Malformed PDDL is a :class:`BadInput` naming the file.
+    dict of its options. What Fast Downward would reject is a :class:`BadInput` naming the
+    file and line; ill-typed initial facts are left out with one :class:`IllTypedFacts`
+    warning. The planner validates its plan with the project's simulator;
+    ``validator="unified-planning"`` replays it in unified-planning's as well, and a plan
+    that one refuses is an error.
     """
     from .registry import registry
 
-    problem = load_problem(domain_path, problem_path)
-    up_problem(problem)  # malformed PDDL: BadInput now, not an engine error later
+    if validator not in VALIDATORS:
+        raise BadInput(f"unknown validator {validator!r} (known: {', '.join(VALIDATORS)})")
     if isinstance(config, str):
         options: dict[str, Any] = {"config": config}
     else:
         options = dict(config or {})
-    planner = registry().build("planner", planner_name, options)
-    return planner.solve(problem, time_limit)
+    planner = registry().build("planner", planner_name, options)  # a planner may warm up its engine now
+    problem = load_problem(domain_path, problem_path)
+    warn_left_out(problem)  # malformed PDDL: BadInput now, not an engine error later
+    result = planner.solve(problem, time_limit)
+    if validator != "own" and result.solved:
+        v = validate(problem, [s.model_copy(update={"cost": 0.0}) for s in result.steps], validator=validator)
+        if not v.valid:
+            return result.model_copy(update={"status": PlanStatus.ERROR, "cost": None,
+                                             "message": f"{validator} refuses the plan: {v.message}"})
+        result = result.model_copy(update={"cost": v.cost, "steps": v.steps_with_costs(result.steps)})
+    return result
+
+
+def package_folder(name: str) -> Path:
+    """Where the installed package ``name`` is, found without importing it (up-fast-downward's
+    and up-enhsp's ``__init__`` import unified-planning's engines: seconds), for engines that
+    ship inside a package."""
+    import importlib.util
+
+    spec = importlib.util.find_spec(name)
+    if spec is None or not spec.submodule_search_locations:
+        raise FileNotFoundError(f"package {name} is not installed")
+    return Path(list(spec.submodule_search_locations)[0])
 
 
 def limit_seconds(time_limit: float) -> int:

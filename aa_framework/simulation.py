@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 from .errors import BadInput
 from .model import PlanStep, Scene
-from .pddl import DomainInfo, typed_list, parse_sexpr, read_domain, unparse
+from .pddl import DomainInfo, keyed, parse_sexpr, read_domain, typed_list, unparse
 
 _CONNECTIVES = {"and", "or", "not", "imply", "forall", "exists", "when", "=", "<", ">", "<=", ">="}
 _ARITH = {"+", "-", "*", "/"}
@@ -53,13 +53,6 @@ class Action:
 class CompiledDomain:
     info: DomainInfo
     actions: dict[str, Action]
-
-
-def _keyed(expr: list, key: str):
-    for i, item in enumerate(expr):
-        if item == key and i + 1 < len(expr):
-            return expr[i + 1]
-    return None
 
 
 def _collect_costs(effect, name: str, out: list) -> None:
@@ -103,22 +96,24 @@ def compiled(domain_text: str, where: str = "domain.pddl") -> CompiledDomain:
         if not (isinstance(item, list) and item[:1] == [":action"] and len(item) > 1):
             continue
         name = item[1]
-        params = typed_list(_keyed(item, ":parameters") or [])
-        effect = _keyed(item, ":effect")
+        params = typed_list(keyed(item, ":parameters") or [])
+        effect = keyed(item, ":effect")
         costs: list = []
         _collect_costs(effect, name, costs)
-        actions[name] = Action(name, params, _keyed(item, ":precondition"), effect, cost_terms=costs)
+        actions[name] = Action(name, params, keyed(item, ":precondition"), effect, cost_terms=costs)
     return CompiledDomain(info, actions)
 
 
 class World:
     """A domain with a scene's objects and static numbers: grounds and applies steps."""
 
-    def __init__(self, domain_text: str, scene: Scene, where: str = "domain.pddl"):
+    def __init__(self, domain_text: str, scene: Scene | None = None, where: str = "domain.pddl", *,
+                 objects: dict[str, str] | None = None, numeric: dict[str, float] | None = None):
         self.domain = compiled(domain_text, where)
         self.info = self.domain.info
-        self.objects: dict[str, str] = {**self.info.constants, **scene.objects}
-        self.numeric = dict(scene.numeric)
+        objects = scene.objects if scene is not None else (objects or {})
+        self.objects: dict[str, str] = {**self.info.constants, **objects}
+        self.numeric = dict(scene.numeric if scene is not None else (numeric or {}))
         self._by_type: dict[str, list[str]] = {}
 
     # ------------------------------------------------------------------ grounding
@@ -294,6 +289,35 @@ class World:
             if want <= facts:
                 return i + 1
         return None
+
+
+@dataclass
+class Replay:
+    """What replaying a plan found: the cost of each step that ran, the final state, and
+    the first step that could not run (0-based) with why."""
+
+    step_costs: list[float]
+    facts: frozenset[str]
+    failed_step: int | None = None
+    error: str | None = None
+
+
+def replay(world: World, facts: frozenset[str], steps: list[PlanStep], unit_cost: bool = False) -> Replay:
+    """Apply ``steps`` from ``facts``, checking each precondition, and cost each step (the
+    domain's ``(increase (total-cost) ...)`` terms; 1 each with ``unit_cost``)."""
+    costs: list[float] = []
+    for i, step in enumerate(steps):
+        try:
+            action, b = world.check(step, facts)
+            cost = 1.0 if unit_cost else sum(world.value(c, b) for c in action.cost_terms)
+            adds: set[str] = set()
+            dels: set[str] = set()
+            world._effect(action.effect, facts, b, adds, dels)
+        except StepError as exc:
+            return Replay(costs, facts, i, str(exc))
+        facts = frozenset((facts - dels) | adds)
+        costs.append(float(cost))
+    return Replay(costs, facts)
 
 
 def step_done(env, trace: list, i: int, ts) -> bool:

@@ -18,13 +18,13 @@ import functools
 import shutil
 import tempfile
 import time
-from importlib import metadata, resources
+from importlib import metadata
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from aa_framework import PlanningProblem, PlanResult, PlanStatus, hookimpl
-from aa_framework.planning import compile_soft_goals, finish, parse_plan, run_engine
+from aa_framework.planning import package_folder, compile_soft_goals, finish, parse_plan, run_engine
 
 ENGINE = "enhsp"
 GRACE = 1.0
@@ -32,7 +32,7 @@ GRACE = 1.0
 
 @functools.lru_cache(maxsize=1)
 def jar() -> Path:
-    path = Path(str(resources.files("up_enhsp").joinpath("ENHSP/enhsp.jar")))
+    path = package_folder("up_enhsp") / "ENHSP" / "enhsp.jar"
     if not path.is_file():
         raise FileNotFoundError(f"up-enhsp ships no enhsp.jar at {path}")
     return path

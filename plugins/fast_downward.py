@@ -21,18 +21,28 @@ or one of this plugin's own one-shot configurations (:data:`CONFIGS`: ``lama-cos
 
 from __future__ import annotations
 
+import atexit
 import functools
+import importlib.util
+import json
+import math
+import os
 import re
+import select
+import signal
+import subprocess
 import sys
 import tempfile
+import threading
 import time
-from importlib import metadata, resources
+from dataclasses import dataclass
+from importlib import metadata
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from aa_framework import PlanningProblem, PlanResult, PlanStatus, hookimpl
-from aa_framework.planning import compile_soft_goals, finish, limit_seconds, parse_plan, run_engine
+from aa_framework.planning import package_folder, EngineRun, compile_soft_goals, finish, kill_group, limit_seconds, parse_plan, run_engine
 
 ENGINE = "fast-downward"
 DEFAULT_ALIAS = "seq-sat-lama-2011"
@@ -66,7 +76,7 @@ _ERRORS = {20: "translator out of memory", 22: "search out of memory", 30: "tran
 @functools.lru_cache(maxsize=1)
 def downward() -> Path:
     """The bundled ``fast-downward.py`` driver (as up_fast_downward locates it)."""
-    path = Path(str(resources.files("up_fast_downward").joinpath("downward/fast-downward.py")))
+    path = package_folder("up_fast_downward") / "downward" / "fast-downward.py"
     if not path.is_file():
         raise FileNotFoundError(f"up-fast-downward ships no driver at {path}")
     return path
@@ -79,6 +89,224 @@ def aliases() -> list[str]:
     names = re.findall(r'ALIASES\["([^"]+)"\]', (driver / "aliases.py").read_text())
     names += [p.stem.replace("_", "-") for p in (driver / "portfolios").glob("*.py")]
     return sorted(set(names))
+
+
+@functools.lru_cache(maxsize=1)
+def _driver_aliases():
+    """The bundled driver's ``aliases`` module (FD's own table of aliases and portfolios),
+    loaded under a private package name so that nothing else of the driver is imported."""
+    folder = downward().parent / "driver"
+    name = "_aa_fd_driver"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, folder / "__init__.py", submodule_search_locations=[str(folder)])
+        package = importlib.util.module_from_spec(spec)
+        sys.modules[name] = package
+        spec.loader.exec_module(package)
+    return importlib.import_module(f"{name}.aliases")
+
+
+def search_options(alias: str) -> list[str] | None:
+    """The search binary's options of an FD alias, as FD's driver passes them; None for a
+    portfolio (which FD's driver runs itself)."""
+    table = _driver_aliases()
+    if alias in table.ALIASES:
+        return [x.replace(" ", "").replace("\n", "") for x in table.ALIASES[alias]]
+    if alias in table.PORTFOLIOS:
+        return None
+    raise KeyError(alias)
+
+
+@functools.lru_cache(maxsize=1)
+def search_binary() -> Path:
+    path = downward().parent / "builds" / "release" / "bin" / "downward"
+    if not path.is_file():
+        raise FileNotFoundError(f"up-fast-downward ships no search binary at {path}")
+    return path
+
+
+def _memory_bytes(text: str | None) -> int | None:
+    """FD's memory limit syntax: a number of bytes with an optional K, M or G suffix (binary)."""
+    if not text:
+        return None
+    m = re.fullmatch(r"\s*(\d+)\s*([KMG]?)B?\s*", text, re.IGNORECASE)
+    if not m:
+        raise ValueError(f"memory limit {text!r}: want e.g. 4G, 512M")
+    return int(m.group(1)) * 1024 ** " KMG".index((m.group(2) or " ").upper())
+
+
+# ----------------------------------------------------------------------------- the warm translator
+
+WORKER = Path(__file__).with_name("fast_downward_worker.py")
+
+
+class WorkerGone(Exception):
+    """The translator worker ended or broke its protocol."""
+
+
+class _Worker:
+    """One warm translator process (plugins/fast_downward_worker.py) and its JSON-lines pipe."""
+
+    def __init__(self):
+        self.errors = tempfile.TemporaryFile()
+        self.proc = subprocess.Popen([sys.executable, "-S", "-P", str(WORKER)], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, stderr=self.errors, env=_worker_env())
+        self.owner = os.getpid()
+        self.ready = False
+        self._buffer = b""
+
+    def read(self, deadline: float) -> dict | None:
+        """The next message, or None when ``deadline`` (monotonic) passes first."""
+        fd = self.proc.stdout.fileno()
+        while b"\n" not in self._buffer:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return None
+            if not select.select([fd], [], [], left)[0]:
+                return None
+            chunk = os.read(fd, 65536)
+            if not chunk:
+                self.errors.seek(0)
+                why = self.errors.read().decode(errors="replace").strip().splitlines()[-1:] or ["no output"]
+                raise WorkerGone(f"the translator worker ended ({why[0][:300]})")
+            self._buffer += chunk
+        line, self._buffer = self._buffer.split(b"\n", 1)
+        return json.loads(line)
+
+    def start(self, deadline: float) -> bool:
+        if not self.ready:
+            msg = self.read(deadline)
+            if msg is None:
+                return False
+            self.ready = "ready" in msg
+            if not self.ready:
+                raise WorkerGone(f"the translator worker said {msg!r} instead of ready")
+        return True
+
+    def send(self, job: dict) -> None:
+        try:
+            self.proc.stdin.write((json.dumps(job) + "\n").encode())
+            self.proc.stdin.flush()
+        except (BrokenPipeError, OSError) as exc:
+            raise WorkerGone(f"the translator worker is gone ({exc})") from None
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None and self.owner == os.getpid()
+
+    def close(self) -> None:
+        if self.owner != os.getpid():
+            return  # inherited through fork: the parent's to close
+        try:
+            self.proc.stdin.close()
+        except OSError:
+            pass
+        try:
+            self.proc.wait(timeout=1)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+        self.errors.close()
+
+
+def _worker_env() -> dict[str, str]:
+    """The worker's environment: ours, with the folder of the ``fast_downward`` package on
+    the path (``-S`` skips site-packages for a faster start; ``-P`` keeps this plugin folder, whose
+    fast_downward.py would shadow the package, off the path)."""
+    import fast_downward.translate as translate
+
+    env = dict(os.environ)
+    top = str(Path(translate.__file__).parents[2])
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (top, env.get("PYTHONPATH")) if p)
+    return env
+
+
+class TranslatorPool:
+    """Warm translator workers of this process, reused across calls (one per concurrent call)."""
+
+    def __init__(self):
+        self._idle: list[_Worker] = []
+        self._lock = threading.Lock()
+
+    def _mine(self) -> None:
+        self._idle = [w for w in self._idle if w.alive()]  # after a fork: start afresh
+
+    def warm(self) -> None:
+        """Start a worker now (if none is idle), so it is ready by the first call."""
+        with self._lock:
+            self._mine()
+            if not self._idle:
+                self._idle.append(_Worker())
+
+    def take(self) -> _Worker:
+        with self._lock:
+            self._mine()
+            return self._idle.pop() if self._idle else _Worker()
+
+    def give(self, worker: _Worker) -> None:
+        with self._lock:
+            if worker.alive():
+                self._idle.append(worker)
+            else:
+                worker.close()
+
+    def close(self) -> None:
+        with self._lock:
+            workers, self._idle = self._idle, []
+        for w in workers:
+            w.close()
+
+
+POOL = TranslatorPool()
+atexit.register(POOL.close)
+
+
+@dataclass
+class Translation:
+    returncode: int | None  # None: killed at the limit
+    log: str
+    wall: float
+
+
+def translate(folder: Path, args: list[str], deadline: float, cpu_limit: int | None = None,
+              memory_limit: int | None = None) -> Translation:
+    """Run FD's translator on ``args`` in ``folder`` in a warm worker; its process group is
+    killed when ``deadline`` (monotonic) passes."""
+    start = time.monotonic()
+    log = folder / "translate.log"
+    worker = POOL.take()
+    pid = None
+    rc: int | None = None
+    try:
+        if worker.start(deadline):
+            worker.send({"cwd": str(folder), "args": args, "cpu": cpu_limit, "memory": memory_limit, "log": str(log)})
+            msg = worker.read(deadline + 5.0)
+            if msg is None or "pid" not in msg:
+                raise WorkerGone(f"the translator worker did not start the job ({msg!r})")
+            pid = msg["pid"]
+            msg = worker.read(deadline)
+            if msg is None:  # out of time: kill the job's whole group, the worker stays warm
+                kill_group(pid)
+                msg = worker.read(time.monotonic() + 5.0)
+                pid = None
+                if msg is None:
+                    raise WorkerGone("the translator worker did not reap a killed job")
+            else:
+                rc = msg["rc"]
+                pid = None
+        else:  # the worker did not even start in time
+            worker.proc.kill()
+    except BaseException:
+        if pid is not None:
+            kill_group(pid)
+        worker.proc.kill()
+        worker.proc.wait()
+        raise
+    finally:
+        if worker.proc.poll() is None:
+            POOL.give(worker)
+        else:
+            worker.close()
+    text = log.read_text(errors="replace") if log.is_file() else ""
+    return Translation(rc, text, time.monotonic() - start)
 
 
 class FastDownward:
@@ -105,6 +333,10 @@ class FastDownward:
             "within `fallback_after` of it ('auto': lama-first after lama-cost-first, none otherwise; null: none).",
         )
         fallback_after: float = Field(0.5, gt=0, lt=1, description="Share of the time limit before the fallback.")
+        driver: bool = Field(
+            False, description="Run FD's own driver (fast-downward.py) for every call, instead of its translator "
+            "in a warm worker process and the search binary directly (same results; slower by the driver's start-up).",
+        )
 
         @field_validator("config")
         @classmethod
@@ -112,6 +344,12 @@ class FastDownward:
             if value is not None and value not in aliases() and value not in CONFIGS:
                 known = ", ".join(sorted([*aliases(), *CONFIGS]))
                 raise ValueError(f"unknown Fast Downward alias {value!r} (known: {known})")
+            return value
+
+        @field_validator("memory_limit")
+        @classmethod
+        def _memory(cls, value: str | None) -> str | None:
+            _memory_bytes(value)
             return value
 
         @field_validator("fallback")
@@ -139,6 +377,8 @@ class FastDownward:
     def __init__(self, options: Options | None = None):
         self.options = options or self.Options()
         self.last_run = None  # the last EngineRun (with plan arrival times), for benchmarks
+        if not self.options.driver:
+            POOL.warm()  # the translator worker starts while the caller prepares the problem
 
     def versions(self) -> dict:
         """What it runs on (recorded in the results folder's run.json and summary)."""
@@ -194,15 +434,17 @@ class FastDownward:
     def _solve(self, problem: PlanningProblem, time_limit: float) -> PlanResult:
         start = time.monotonic()
         compiled = compile_soft_goals(problem, integer_costs=True)
+        cmd = self.command("domain.pddl", "problem.pddl", time_limit)
         with tempfile.TemporaryDirectory(prefix="aa-fd-") as tmp:
             folder = Path(tmp)
             (folder / "domain.pddl").write_text(compiled.problem.domain)
             (folder / "problem.pddl").write_text(compiled.problem.problem)
-            cmd = self.command("domain.pddl", "problem.pddl", time_limit)
-            run = run_engine(cmd, folder, time_limit, grace=GRACE, watch="sas_plan*")
+            if self.options.driver:
+                run = run_engine(cmd, folder, time_limit, grace=GRACE, watch="sas_plan*", enough=_has_plan(folder))
+            else:
+                run = self._run(folder, start, time_limit)
             self.last_run = run
             plans = [parse_plan(text) for text in _plan_texts(folder)]
-        elapsed = lambda: time.monotonic() - start  # noqa: E731
         shown = ["fast-downward.py", *cmd[2:]]  # as a user would type it (files: the problem's PDDL)
         rc = run.returncode
         name = f"{ENGINE} ({self.configuration})" if not self.options.search else ENGINE
@@ -225,10 +467,43 @@ class FastDownward:
             note = f"{name}: {why}: {_last_error(run.log)}"
         result = finish(compiled, plans, status, engine=ENGINE, configuration=self.configuration,
                         planning_time=0.0, log=run.log, command=shown, message=note)
-        result.planning_time = elapsed()
+        result.planning_time = time.monotonic() - start
         if result.solved:
             result.log = None
         return result
+
+    def _run(self, folder: Path, start: float, time_limit: float) -> EngineRun:
+        """Translate in a warm worker, then run the search binary on ``output.sas`` (FD's
+        driver for a portfolio), as FD's driver would: the CPU limit the driver would set,
+        and the whole time limit plus :data:`GRACE` enforced from outside on each part."""
+        o = self.options
+        memory = _memory_bytes(o.memory_limit)
+        deadline = start + time_limit + GRACE
+        args = ["domain.pddl", "problem.pddl", "--sas-file", "output.sas", *o.translate_options]
+        tr = translate(folder, args, deadline, cpu_limit=limit_seconds(time_limit), memory_limit=memory)
+        if tr.returncode != 0:
+            return EngineRun(tr.returncode, tr.log, tr.wall, tr.returncode is None)
+        left = time_limit - (time.monotonic() - start)
+        search = o.search or CONFIGS.get(self.configuration)
+        options = ["--search", search] if search else search_options(self.configuration)
+        if options is None:  # a portfolio: FD's driver runs its parts, on our translation
+            fd_limit = max(1, math.ceil(left))
+            cmd = [sys.executable, str(downward()), "--overall-time-limit", f"{fd_limit}s", "--plan-file", "sas_plan",
+                   "--alias", self.configuration, "output.sas"]
+            cpu = None
+        else:
+            cmd = [str(search_binary()), *options, "--internal-plan-file", "sas_plan"]
+            cpu = max(1, math.ceil(left))
+        run = run_engine(cmd, folder, max(left, 0.0), grace=GRACE, watch="sas_plan*", stdin=None if cpu is None else "output.sas",
+                         cpu_limit=cpu, memory_limit=memory, enough=_has_plan(folder))
+        run.log = tr.log + run.log
+        run.wall = time.monotonic() - start
+        run.arrivals = {k: v + tr.wall for k, v in run.arrivals.items()}
+        return run
+
+
+def _has_plan(folder: Path):
+    return lambda: bool(_plan_texts(folder))
 
 
 def _plan_texts(folder: Path) -> list[str]:

@@ -23,12 +23,14 @@ import hashlib
 import random
 import threading
 from collections import Counter
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from aa_framework import Anticipation, AnticipationRequest, TaskLibrary, hookimpl
+
+if TYPE_CHECKING:
+    import numpy as np  # imported where used: the plugin registry imports this module on every `aa` call
 
 END = "<end>"
 
@@ -39,6 +41,8 @@ class Chain:
     def __init__(self, routines: list[list[str]], ids: list[str]):
         self.ids = list(ids)
         self.index = {t: i for i, t in enumerate(self.ids)}
+        import numpy as np
+
         n = len(self.ids)
         self.counts = np.zeros((n, n + 1), dtype=np.int64)  # last column: the day ended here
         self.starts = np.zeros(n, dtype=np.int64)
@@ -55,6 +59,8 @@ class Chain:
 
     def pairs(self) -> Counter:
         """Count(i, j) for every observed transition (``END`` included)."""
+        import numpy as np
+
         out: Counter = Counter()
         for i, j in zip(*np.nonzero(self.counts)):
             out[(self.ids[i], END if j == len(self.ids) else self.ids[j])] = int(self.counts[i, j])
@@ -62,6 +68,8 @@ class Chain:
 
     def probabilities(self) -> np.ndarray:
         """P(j | i): rows sum to 1 for every task seen at least once, 0 otherwise."""
+        import numpy as np
+
         totals = self.counts.sum(axis=1, keepdims=True)
         return np.divide(self.counts, totals, out=np.zeros(self.counts.shape), where=totals > 0)
 

@@ -11,12 +11,41 @@ import click
 from ..errors import AAError
 
 
+# Each subcommand's module, imported only when that command runs (or help lists it), so
+# that `aa --version` and each command pay only for what they use.
+COMMANDS = {
+    "run": "run",
+    "validate": "validate",
+    "show": "show",
+    "tasks": "tasks",
+    "plugins": "plugins",
+    "plan": "plan",
+    "schema": "schema",
+    "report": "report",
+}
+
+
+class LazyGroup(click.Group):
+    """A click group whose commands are the ``command`` of the modules in :data:`COMMANDS`."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return list(COMMANDS)
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        module = COMMANDS.get(name)
+        if module is None:
+            return None
+        import importlib
+
+        return importlib.import_module(f".{module}", __name__).command
+
+
 class Context:
     def __init__(self, debug: bool):
         self.debug = debug
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.option("--debug", is_flag=True, help="Show tracebacks instead of one-line errors (anywhere on the line).")
 @click.version_option(package_name="aa-framework", prog_name="aa")
 @click.pass_context
@@ -34,16 +63,6 @@ def cli(ctx: click.Context, debug: bool) -> None:
     Exit status: 0 done, 1 the run failed, 2 bad input.
     """
     ctx.obj = Context(debug)
-
-
-def _register_commands() -> None:
-    from . import plan, plugins, report, run, schema, show, tasks, validate
-
-    for module in (run, validate, show, tasks, plugins, plan, schema, report):
-        cli.add_command(module.command)
-
-
-_register_commands()
 
 
 def _error(message: str) -> None:
