@@ -24,6 +24,7 @@ from __future__ import annotations
 import functools
 import math
 import os
+import resource
 import select
 import signal
 import subprocess
@@ -423,6 +424,7 @@ class EngineRun:
     killed: bool
     arrivals: dict[str, float] = field(default_factory=dict)  # watched file -> seconds after start
     pgid: int | None = None  # the engine's process group (gone when run_engine returns)
+    cpu: float | None = None  # CPU seconds of the processes this process reaped meanwhile (the engine's)
 
 
 def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float = 2.0,
@@ -439,6 +441,7 @@ def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float 
     without the grace period (an anytime engine with a complete plan: it had its time)."""
     folder = Path(cwd)
     log_path = folder / "engine.log"
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.monotonic()
     limit_at = start + time_limit
     deadline = limit_at + grace
@@ -469,7 +472,9 @@ def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float 
         for p in folder.glob(watch):
             arrivals.setdefault(p.name, wall)
     text = log_path.read_text(errors="replace")
-    return EngineRun(None if killed else proc.returncode, text, wall, killed, arrivals, proc.pid)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return EngineRun(None if killed else proc.returncode, text, wall, killed, arrivals, proc.pid, cpu)
 
 
 class _ExitWatch:
@@ -502,7 +507,6 @@ class _ExitWatch:
 def _limit(pid: int, cpu: int | None, memory: int | None) -> None:
     """FD's driver's limits, set on a started process: soft CPU seconds (SIGXCPU, which FD
     turns into its out-of-time exit code) with a hard limit a second later, and memory."""
-    import resource
 
     try:
         if cpu is not None:

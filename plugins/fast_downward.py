@@ -193,18 +193,16 @@ class _Worker:
         return self.proc.poll() is None and self.owner == os.getpid()
 
     def close(self) -> None:
+        """End the worker (idle: it has no job, nothing is lost) and reap it."""
         if self.owner != os.getpid():
             return  # inherited through fork: the parent's to close
-        try:
-            self.proc.stdin.close()
-        except OSError:
-            pass
-        try:
-            self.proc.wait(timeout=1)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
-        self.errors.close()
+        self.proc.kill()
+        self.proc.wait()
+        for f in (self.proc.stdin, self.proc.stdout, self.errors):
+            try:
+                f.close()
+            except OSError:
+                pass
 
 
 def _worker_env() -> dict[str, str]:
@@ -264,6 +262,8 @@ class Translation:
     returncode: int | None  # None: killed at the limit
     log: str
     wall: float
+    cpu: float | None = None  # the translator's CPU seconds
+    pgid: int | None = None  # the translator's process group (gone when translate returns)
 
 
 def translate(folder: Path, args: list[str], deadline: float, cpu_limit: int | None = None,
@@ -273,15 +273,17 @@ def translate(folder: Path, args: list[str], deadline: float, cpu_limit: int | N
     start = time.monotonic()
     log = folder / "translate.log"
     worker = POOL.take()
-    pid = None
+    pid = pgid = None
     rc: int | None = None
+    cpu = None
     try:
+        # The job goes into the pipe at once: a worker still starting reads it when ready.
+        worker.send({"cwd": str(folder), "args": args, "cpu": cpu_limit, "memory": memory_limit, "log": str(log)})
         if worker.start(deadline):
-            worker.send({"cwd": str(folder), "args": args, "cpu": cpu_limit, "memory": memory_limit, "log": str(log)})
             msg = worker.read(deadline + 5.0)
             if msg is None or "pid" not in msg:
                 raise WorkerGone(f"the translator worker did not start the job ({msg!r})")
-            pid = msg["pid"]
+            pid = pgid = msg["pid"]
             msg = worker.read(deadline)
             if msg is None:  # out of time: kill the job's whole group, the worker stays warm
                 kill_group(pid)
@@ -290,7 +292,7 @@ def translate(folder: Path, args: list[str], deadline: float, cpu_limit: int | N
                 if msg is None:
                     raise WorkerGone("the translator worker did not reap a killed job")
             else:
-                rc = msg["rc"]
+                rc, cpu = msg["rc"], msg.get("cpu")
                 pid = None
         else:  # the worker did not even start in time
             worker.proc.kill()
@@ -306,7 +308,7 @@ def translate(folder: Path, args: list[str], deadline: float, cpu_limit: int | N
         else:
             worker.close()
     text = log.read_text(errors="replace") if log.is_file() else ""
-    return Translation(rc, text, time.monotonic() - start)
+    return Translation(rc, text, time.monotonic() - start, cpu, pgid)
 
 
 class FastDownward:
@@ -482,7 +484,7 @@ class FastDownward:
         args = ["domain.pddl", "problem.pddl", "--sas-file", "output.sas", *o.translate_options]
         tr = translate(folder, args, deadline, cpu_limit=limit_seconds(time_limit), memory_limit=memory)
         if tr.returncode != 0:
-            return EngineRun(tr.returncode, tr.log, tr.wall, tr.returncode is None)
+            return EngineRun(tr.returncode, tr.log, tr.wall, tr.returncode is None, cpu=tr.cpu)
         left = time_limit - (time.monotonic() - start)
         search = o.search or CONFIGS.get(self.configuration)
         options = ["--search", search] if search else search_options(self.configuration)
@@ -498,6 +500,7 @@ class FastDownward:
                          cpu_limit=cpu, memory_limit=memory, enough=_has_plan(folder))
         run.log = tr.log + run.log
         run.wall = time.monotonic() - start
+        run.cpu = (run.cpu or 0.0) + (tr.cpu or 0.0)
         run.arrivals = {k: v + tr.wall for k, v in run.arrivals.items()}
         return run
 

@@ -9,8 +9,8 @@ reads one JSON job per line on stdin::
 
 For each job it forks a child that runs the translator in ``cwd`` (its own session, so the
 caller can kill its whole process group; CPU time limited to ``cpu`` seconds and memory to
-``memory`` bytes as FD's driver limits them; output to ``log``), answers ``{"pid": PID}`` at once and ``{"rc": CODE}`` when the
-child is gone, with FD's exit codes (0, 20 out of memory, 21 out of time, 30 critical
+``memory`` bytes as FD's driver limits them; output to ``log``), answers ``{"pid": PID}`` at once and ``{"rc": CODE, "cpu": SECONDS}`` when
+the child is gone, with FD's exit codes (0, 20 out of memory, 21 out of time, 30 critical
 error, 31 input error; a negative code: killed by that signal). A fresh child per job keeps
 the translator's module state from leaking between problems, and a job that overruns is
 killed without losing the warm worker. The worker ends when its stdin closes.
@@ -108,8 +108,8 @@ def main() -> None:
             signal.signal(signal.SIGINT, signal.SIG_DFL)
             _translate(job)
         _say({"pid": pid})
-        _, status = os.waitpid(pid, 0)
-        _say({"rc": os.waitstatus_to_exitcode(status)})
+        _, status, usage = os.wait4(pid, 0)
+        _say({"rc": os.waitstatus_to_exitcode(status), "cpu": round(usage.ru_utime + usage.ru_stime, 4)})
 
 
 if __name__ == "__main__":

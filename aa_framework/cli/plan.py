@@ -17,16 +17,34 @@ from ..errors import RunError
 @click.option("--config", "config", default=None,
               help="The planner's configuration, e.g. seq-sat-lama-2011, lama-first, seq-opt-lmcut.")
 @click.option("--time-limit", type=float, default=30.0, show_default=True, help="Seconds, enforced from outside.")
+@click.option("--validator", type=click.Choice(["own", "unified-planning"]), default="own", show_default=True,
+              help="Replay the plan in the project's own simulator, or in unified-planning's as well "
+                   "(slower to start: seconds).")
 @click.option("--json", "as_json", is_flag=True, help='Print {"status", "cost", "steps"} as JSON.')
-def command(domain: Path, problem: Path, planner: str, config: str | None, time_limit: float, as_json: bool) -> None:
+def command(domain: Path, problem: Path, planner: str, config: str | None, time_limit: float, validator: str,
+            as_json: bool) -> None:
     """Plan DOMAIN.pddl + PROBLEM.pddl with a planner plugin. The plan is validated against
     the problem and its cost recomputed from the domain, independently of the engine.
 
+    The files are read as Fast Downward reads them: what it rejects (an undefined
+    predicate or object, a wrong number of arguments, unbalanced parentheses) is an error
+    naming the file and line; initial facts whose arguments do not fit the predicate's
+    types are left out, with one warning naming them (no action can use them).
+
     Exit status 0 when a plan was found, 1 when the planner found none (unsolvable,
     timeout, engine error), 2 for bad input (missing or malformed files)."""
-    from ..planning import plan_files
+    import warnings
 
-    result = plan_files(domain, problem, planner, config, time_limit)
+    from ..planning import IllTypedFacts, plan_files
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", IllTypedFacts)
+        result = plan_files(domain, problem, planner, config, time_limit, validator=validator)
+    for w in caught:
+        if issubclass(w.category, IllTypedFacts):
+            click.echo(f"warning: {w.message}", err=True)
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     if as_json:
         click.echo(json.dumps({
             "status": result.status.value,

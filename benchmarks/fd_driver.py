@@ -1,0 +1,254 @@
+"""`aa plan` against Fast Downward's own driver on the same PDDL files and configuration.
+
+    .venv/bin/python benchmarks/fd_driver.py                    # household + EAI sample + start-up + episode calls
+    .venv/bin/python benchmarks/fd_driver.py --corpus           # the whole EAI VirtualHome corpus, once each
+    .venv/bin/python benchmarks/fd_driver.py --quick            # a smoke run
+
+What it measures (wall clock, medians of ``--repeat`` runs, the two commands interleaved so
+that both see the same load):
+
+- ``aa plan DOMAIN PROBLEM --config C --time-limit T --json`` as a user runs it (a new
+  process: start-up, reading and checking the PDDL, FD, validating the plan), against
+  ``python fast-downward.py --alias C --overall-time-limit T DOMAIN PROBLEM`` (the driver
+  up-fast-downward bundles, the same FD build), on household problems (the current task
+  alone, and with 6 anticipated tasks: ``Domain.routine(activities=3, seed=S)[0:k+1]``
+  for seeds 0..4 from the default scene) and on a sample of the Embodied Agent
+  Interface's VirtualHome problems (every 12th of the 338 files, sorted by path);
+- ``aa --version`` (median of 10);
+- in-process planner calls as an episode makes them (``FastDownward.solve`` on a
+  single-task household problem, after a first call that starts the warm translator), for
+  one-shot configurations;
+- with ``--corpus``: every EAI problem once through both, comparing the solved/unsolved
+  verdict, and replaying each plan of ``aa plan`` in unified-planning's validator as well.
+
+The machine's load (``os.getloadavg``) is recorded before and after each part. Writes every
+run to ``--out`` (JSON) and prints Markdown tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+ENV = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "OMP_WAIT_POLICY": "PASSIVE"}
+
+
+def eai_folder() -> Path:
+    import importlib.util
+
+    spec = importlib.util.find_spec("virtualhome_eval")
+    return Path(list(spec.submodule_search_locations)[0]) / "resources" / "virtualhome"
+
+
+def eai_problems() -> list[Path]:
+    return sorted((eai_folder() / "problem_pddl").glob("*/*.pddl"))
+
+
+def household_files(folder: Path) -> list[tuple[str, Path, Path]]:
+    """(label, domain, problem) for the household problems, written into ``folder``."""
+    from aa_framework.registry import registry
+
+    domain = registry().build("domain", "household")
+    scene = domain.scene("default")
+    dfile = folder / "household-domain.pddl"
+    dfile.write_text(domain.pddl())
+    out = []
+    for k in (0, 6):
+        for seed in range(5):
+            tasks = domain.routine(activities=3, seed=seed)[: k + 1]
+            p = folder / f"household-s{seed}-k{k}.pddl"
+            p.write_text(domain.problem(scene, scene.state(), domain.goal_of(tasks)).problem)
+            out.append((f"household k={k}", dfile, p))
+    return out
+
+
+def driver() -> Path:
+    import importlib.util
+
+    spec = importlib.util.find_spec("up_fast_downward")
+    return Path(list(spec.submodule_search_locations)[0]) / "downward" / "fast-downward.py"
+
+
+def load() -> list[float]:
+    return [round(x, 2) for x in os.getloadavg()]
+
+
+def run_aa(domain: Path, problem: Path, config: str, limit: float) -> dict:
+    cmd = [str(BIN / "aa"), "plan", str(domain), str(problem), "--config", config, "--time-limit", f"{limit:g}", "--json"]
+    t = time.monotonic()
+    p = subprocess.run(cmd, capture_output=True, text=True, env=ENV)
+    wall = time.monotonic() - t
+    try:
+        out = json.loads(p.stdout)
+    except json.JSONDecodeError:
+        out = {"status": "error", "message": (p.stderr or p.stdout).strip()[-300:]}
+    return {"wall": wall, "rc": p.returncode, "solved": p.returncode == 0, "status": out.get("status"),
+            "cost": out.get("cost"), "steps": out.get("steps"), "warned": "warning:" in p.stderr,
+            "message": out.get("message") or (p.stderr.strip()[-300:] if p.returncode else None)}
+
+
+def run_fd(domain: Path, problem: Path, config: str, limit: float) -> dict:
+    with tempfile.TemporaryDirectory(prefix="fd-driver-") as tmp:
+        cmd = [sys.executable, str(driver()), "--overall-time-limit", f"{int(limit)}s", "--alias", config,
+               str(domain), str(problem)]
+        t = time.monotonic()
+        p = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, env=ENV)
+        wall = time.monotonic() - t
+        plans = sorted(Path(tmp).glob("sas_plan*"))
+        text = plans[-1].read_text() if plans else ""
+    cost = None
+    for line in text.splitlines():
+        if line.startswith("; cost ="):
+            cost = float(line.split("=")[1].split()[0])
+    return {"wall": wall, "rc": p.returncode, "solved": bool(plans) and p.returncode == 0, "cost": cost}
+
+
+def compare(files: list[tuple[str, Path, Path]], config: str, limit: float, repeat: int) -> list[dict]:
+    records = []
+    for label, dom, prob in files:
+        aa, fd = [], []
+        for _ in range(repeat):
+            aa.append(run_aa(dom, prob, config, limit))
+            fd.append(run_fd(dom, prob, config, limit))
+        rec = {"set": label, "problem": str(prob), "config": config, "limit": limit,
+               "aa_wall": [round(r["wall"], 3) for r in aa], "fd_wall": [round(r["wall"], 3) for r in fd],
+               "aa_solved": aa[0]["solved"], "fd_solved": fd[0]["solved"], "aa_cost": aa[0]["cost"],
+               "fd_cost": fd[0]["cost"], "warned": aa[0]["warned"], "message": aa[0]["message"], "load": load()}
+        records.append(rec)
+        print(f"  {Path(prob).name}: aa {statistics.median(rec['aa_wall']):.2f} s, fd {statistics.median(rec['fd_wall']):.2f} s,"
+              f" solved {rec['aa_solved']}/{rec['fd_solved']}", file=sys.stderr)
+    return records
+
+
+def version_times(n: int = 10) -> list[float]:
+    out = []
+    for _ in range(n):
+        t = time.monotonic()
+        subprocess.run([str(BIN / "aa"), "--version"], capture_output=True, env=ENV, check=True)
+        out.append(round(time.monotonic() - t, 4))
+    return out
+
+
+def episode_calls(configs: list[str], repeat: int) -> list[dict]:
+    """In-process single-task household calls, as an episode makes them."""
+    from aa_framework.registry import registry
+
+    domain = registry().build("domain", "household")
+    scene = domain.scene("default")
+    records = []
+    for config in configs:
+        planner = registry().build("planner", "fast-downward", {"config": config})
+        planner.solve(domain.problem(scene, scene.state(), domain.goal_of(domain.routine(activities=3, seed=99)[:1])), 10)
+        for seed in range(5):
+            problem = domain.problem(scene, scene.state(), domain.goal_of(domain.routine(activities=3, seed=seed)[:1]))
+            walls = []
+            for _ in range(repeat):
+                t = time.monotonic()
+                r = planner.solve(problem, 10)
+                walls.append(round(time.monotonic() - t, 4))
+            records.append({"config": config, "seed": seed, "walls": walls, "status": r.status.value,
+                            "cost": r.cost, "load": load()})
+    return records
+
+
+def corpus(config: str, limit: float) -> list[dict]:
+    from aa_framework import planning
+
+    dom = eai_folder() / "virtualhome.pddl"
+    records = []
+    for i, prob in enumerate(eai_problems()):
+        aa = run_aa(dom, prob, config, limit)
+        fd = run_fd(dom, prob, config, limit)
+        up = None
+        if aa["solved"]:
+            from aa_framework import PlanStep
+
+            steps = [PlanStep(action=s[1:-1].split()[0], args=s[1:-1].split()[1:]) for s in aa["steps"]]
+            v = planning.validate(planning.load_problem(dom, prob), steps, validator="unified-planning")
+            up = {"valid": v.valid, "cost": v.cost, "message": v.message}
+        rec = {"problem": str(prob.relative_to(eai_folder())), "aa_wall": round(aa["wall"], 3), "fd_wall": round(fd["wall"], 3),
+               "aa_solved": aa["solved"], "fd_solved": fd["solved"], "aa_status": aa["status"], "aa_cost": aa["cost"],
+               "fd_cost": fd["cost"], "up": up, "warned": aa["warned"], "message": aa["message"], "load": load()}
+        records.append(rec)
+        print(f"  [{i + 1}] {rec['problem']}: aa {rec['aa_solved']} {aa['wall']:.2f} s, fd {rec['fd_solved']} {fd['wall']:.2f} s"
+              f"{'' if up is None else ', UP valid ' + str(up['valid'])}", file=sys.stderr)
+    return records
+
+
+def median(xs):
+    return statistics.median(xs) if xs else float("nan")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--config", default="lama-first", help="the FD alias for both (default %(default)s)")
+    ap.add_argument("--time-limit", type=float, default=60.0, help="seconds, both (default %(default)s)")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per problem and command (default %(default)s)")
+    ap.add_argument("--corpus", action="store_true", help="the whole EAI corpus once instead")
+    ap.add_argument("--quick", action="store_true", help="2 problems per set, 1 run each")
+    ap.add_argument("--out", default=None, help="JSON output (default benchmarks/results/fd_driver[_corpus].json)")
+    args = ap.parse_args(argv)
+    out = Path(args.out or ROOT / "benchmarks" / "results" / ("fd_driver_corpus.json" if args.corpus else "fd_driver.json"))
+    meta = {"command": " ".join(["benchmarks/fd_driver.py", *(argv if argv is not None else sys.argv[1:])]),
+            "load_before": load(), "started": time.strftime("%Y-%m-%d %H:%M:%S"), "cpus": os.cpu_count()}
+    started = time.monotonic()
+    if args.corpus:
+        records = corpus(args.config, args.time_limit)
+        meta.update(load_after=load(), seconds=round(time.monotonic() - started, 1))
+        out.write_text(json.dumps({"meta": meta, "records": records}, indent=1) + "\n")
+        same = sum(r["aa_solved"] == r["fd_solved"] for r in records)
+        solved = [r for r in records if r["aa_solved"]]
+        up_ok = sum(bool(r["up"] and r["up"]["valid"]) for r in solved)
+        cost_same = sum(r["up"] is not None and r["up"]["cost"] == r["aa_cost"] for r in solved)
+        print(f"| problems | same verdict | solved (aa / FD) | aa plans valid in UP | UP cost = aa cost | warned (ill-typed facts) |"
+              f" aa total s | FD total s | total s |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        print(f"| {len(records)} | {same} | {len(solved)} / {sum(r['fd_solved'] for r in records)} | {up_ok} / {len(solved)} |"
+              f" {cost_same} / {len(solved)} | {sum(r['warned'] for r in records)} | {sum(r['aa_wall'] for r in records):.0f} |"
+              f" {sum(r['fd_wall'] for r in records):.0f} | {meta['seconds']:.0f} |")
+        print(f"\nload before {meta['load_before']}, after {meta['load_after']}")
+        return 0 if same == len(records) and up_ok == len(solved) else 1
+
+    repeat = 1 if args.quick else args.repeat
+    with tempfile.TemporaryDirectory(prefix="aa-bench-") as tmp:
+        hh = household_files(Path(tmp))
+        eai = [("EAI sample", eai_folder() / "virtualhome.pddl", p) for p in eai_problems()[::12]]
+        if args.quick:
+            hh, eai = hh[:1] + hh[5:6], eai[:2]
+        records = compare(hh + eai, args.config, args.time_limit, repeat)
+    versions = version_times(3 if args.quick else 10)
+    calls = episode_calls(["lama-first", "lama-cost-first"], repeat)
+    meta.update(load_after=load(), seconds=round(time.monotonic() - started, 1))
+    out.write_text(json.dumps({"meta": meta, "plan": records, "version": versions, "episode_calls": calls}, indent=1) + "\n")
+
+    print(f"`aa plan` against FD's driver, --config/--alias {args.config}, time limit {args.time_limit:g} s, "
+          f"median of {repeat} per problem\n")
+    print("| problems | n | aa plan median s | FD driver median s | ratio (median of per-problem) | max ratio | same verdict |")
+    print("|---|---|---|---|---|---|---|")
+    for label in dict.fromkeys(r["set"] for r in records):
+        rs = [r for r in records if r["set"] == label]
+        ratios = [median(r["aa_wall"]) / median(r["fd_wall"]) for r in rs]
+        print(f"| {label} | {len(rs)} | {median([median(r['aa_wall']) for r in rs]):.2f} | "
+              f"{median([median(r['fd_wall']) for r in rs]):.2f} | {median(ratios):.2f} | {max(ratios):.2f} | "
+              f"{sum(r['aa_solved'] == r['fd_solved'] for r in rs)}/{len(rs)} |")
+    print(f"\n`aa --version`: median {median(versions):.3f} s of {len(versions)} (min {min(versions):.3f}, max {max(versions):.3f})\n")
+    print("| episode call, single task | calls | median s | max s |")
+    print("|---|---|---|---|")
+    for config in dict.fromkeys(c["config"] for c in calls):
+        walls = [w for c in calls if c["config"] == config for w in c["walls"]]
+        print(f"| {config} | {len(walls)} | {median(walls):.3f} | {max(walls):.3f} |")
+    print(f"\nload before {meta['load_before']}, after {meta['load_after']}; {meta['seconds']:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
