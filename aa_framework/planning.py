@@ -532,7 +532,9 @@ def kill_group(pgid: int, wait: float = 5.0) -> None:
     """SIGKILL the process group ``pgid`` and wait (up to ``wait`` s) until none of it runs."""
     try:
         os.killpg(pgid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
+    except ProcessLookupError:
+        return  # no process left in the group: nothing to wait for
+    except PermissionError:
         pass
     deadline = time.monotonic() + wait
     while _group_members(pgid) and time.monotonic() < deadline:

@@ -148,8 +148,11 @@ class _Worker:
 
     def __init__(self):
         self.errors = tempfile.TemporaryFile()
-        self.proc = subprocess.Popen([sys.executable, "-S", "-P", str(WORKER)], stdin=subprocess.PIPE,
-                                     stdout=subprocess.PIPE, stderr=self.errors, env=_worker_env())
+        if _one_thread():
+            self.proc = _Forked(self.errors)
+        else:
+            self.proc = subprocess.Popen([sys.executable, "-S", "-P", str(WORKER)], stdin=subprocess.PIPE,
+                                         stdout=subprocess.PIPE, stderr=self.errors, env=_worker_env())
         self.owner = os.getpid()
         self.ready = False
         self._buffer = b""
@@ -190,7 +193,7 @@ class _Worker:
             raise WorkerGone(f"the translator worker is gone ({exc})") from None
 
     def alive(self) -> bool:
-        return self.proc.poll() is None and self.owner == os.getpid()
+        return self.owner == os.getpid() and self.proc.poll() is None
 
     def close(self) -> None:
         """End the worker (idle: it has no job, nothing is lost) and reap it."""
@@ -205,14 +208,84 @@ class _Worker:
                 pass
 
 
+def _one_thread() -> bool:
+    """Whether this process runs one thread (native ones counted): then it may fork."""
+    try:
+        return len(os.listdir("/proc/self/task")) == 1
+    except OSError:
+        return False
+
+
+class _Forked:
+    """The worker as a fork of this process, when it runs a single thread (``aa plan``, an
+    episode before its language model starts threads): it has Python and the standard
+    library loaded already, so it is ready in the time the translator's import takes,
+    against a new interpreter's start-up besides. It offers what :class:`_Worker` uses of a
+    ``Popen``."""
+
+    def __init__(self, errors):
+        to_child, self._in = os.pipe()
+        self._out, from_child = os.pipe()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:  # the worker: never returns into the caller's code
+            code = 1
+            try:
+                os.dup2(to_child, 0)
+                os.dup2(from_child, 1)
+                os.dup2(errors.fileno(), 2)
+                os.closerange(3, 65536)
+                sys.stdin = open(0, "r", closefd=False)
+                sys.stdout = open(1, "w", closefd=False)
+                sys.stderr = open(2, "w", closefd=False)
+                import importlib.util as iu
+
+                spec = iu.spec_from_file_location("_aa_fd_worker", WORKER)
+                module = iu.module_from_spec(spec)
+                spec.loader.exec_module(module)
+                module.main()
+                code = 0
+            except BaseException:
+                import traceback
+
+                traceback.print_exc()
+            finally:
+                os._exit(code)
+        os.close(to_child)
+        os.close(from_child)
+        self.pid = pid
+        self.stdin = open(self._in, "wb", buffering=0)
+        self.stdout = open(self._out, "rb", buffering=0)
+        self.returncode: int | None = None
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            done, status = os.waitpid(self.pid, os.WNOHANG)
+            if done:
+                self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def wait(self, timeout: float | None = None) -> int:
+        if self.returncode is None:
+            _, status = os.waitpid(self.pid, 0)
+            self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def kill(self) -> None:
+        if self.returncode is None:
+            try:
+                os.kill(self.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+
 def _worker_env() -> dict[str, str]:
     """The worker's environment: ours, with the folder of the ``fast_downward`` package on
     the path (``-S`` skips site-packages for a faster start; ``-P`` keeps this plugin folder, whose
     fast_downward.py would shadow the package, off the path)."""
-    import fast_downward.translate as translate
-
     env = dict(os.environ)
-    top = str(Path(translate.__file__).parents[2])
+    top = str(package_folder("fast_downward.translate").parents[1])
     env["PYTHONPATH"] = os.pathsep.join(p for p in (top, env.get("PYTHONPATH")) if p)
     return env
 
