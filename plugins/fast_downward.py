@@ -21,28 +21,22 @@ or one of this plugin's own one-shot configurations (:data:`CONFIGS`: ``lama-cos
 
 from __future__ import annotations
 
-import atexit
 import functools
 import importlib.util
-import json
 import math
-import os
 import re
-import select
-import signal
-import subprocess
 import sys
 import tempfile
-import threading
 import time
-from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from aa_framework import PlanningProblem, PlanResult, PlanStatus, hookimpl
-from aa_framework.planning import package_folder, EngineRun, compile_soft_goals, finish, kill_group, limit_seconds, parse_plan, run_engine
+from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine
+
+from .fast_downward_worker import POOL, translate
 
 ENGINE = "fast-downward"
 DEFAULT_ALIAS = "seq-sat-lama-2011"
@@ -134,256 +128,6 @@ def _memory_bytes(text: str | None) -> int | None:
     return int(m.group(1)) * 1024 ** " KMG".index((m.group(2) or " ").upper())
 
 
-# ----------------------------------------------------------------------------- the warm translator
-
-WORKER = Path(__file__).with_name("fast_downward_worker.py")
-
-
-class WorkerGone(Exception):
-    """The translator worker ended or broke its protocol."""
-
-
-class _Worker:
-    """One warm translator process (plugins/fast_downward_worker.py) and its JSON-lines pipe."""
-
-    def __init__(self):
-        self.errors = tempfile.TemporaryFile()
-        if _one_thread():
-            self.proc = _Forked(self.errors)
-        else:
-            self.proc = subprocess.Popen([sys.executable, "-S", "-P", str(WORKER)], stdin=subprocess.PIPE,
-                                         stdout=subprocess.PIPE, stderr=self.errors, env=_worker_env())
-        self.owner = os.getpid()
-        self.ready = False
-        self._buffer = b""
-
-    def read(self, deadline: float) -> dict | None:
-        """The next message, or None when ``deadline`` (monotonic) passes first."""
-        fd = self.proc.stdout.fileno()
-        while b"\n" not in self._buffer:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                return None
-            if not select.select([fd], [], [], left)[0]:
-                return None
-            chunk = os.read(fd, 65536)
-            if not chunk:
-                self.errors.seek(0)
-                why = self.errors.read().decode(errors="replace").strip().splitlines()[-1:] or ["no output"]
-                raise WorkerGone(f"the translator worker ended ({why[0][:300]})")
-            self._buffer += chunk
-        line, self._buffer = self._buffer.split(b"\n", 1)
-        return json.loads(line)
-
-    def start(self, deadline: float) -> bool:
-        if not self.ready:
-            msg = self.read(deadline)
-            if msg is None:
-                return False
-            self.ready = "ready" in msg
-            if not self.ready:
-                raise WorkerGone(f"the translator worker said {msg!r} instead of ready")
-        return True
-
-    def send(self, job: dict) -> None:
-        try:
-            self.proc.stdin.write((json.dumps(job) + "\n").encode())
-            self.proc.stdin.flush()
-        except (BrokenPipeError, OSError) as exc:
-            raise WorkerGone(f"the translator worker is gone ({exc})") from None
-
-    def alive(self) -> bool:
-        return self.owner == os.getpid() and self.proc.poll() is None
-
-    def close(self) -> None:
-        """End the worker (idle: it has no job, nothing is lost) and reap it."""
-        if self.owner != os.getpid():
-            return  # inherited through fork: the parent's to close
-        self.proc.kill()
-        self.proc.wait()
-        for f in (self.proc.stdin, self.proc.stdout, self.errors):
-            try:
-                f.close()
-            except OSError:
-                pass
-
-
-def _one_thread() -> bool:
-    """Whether this process runs one thread (native ones counted): then it may fork."""
-    try:
-        return len(os.listdir("/proc/self/task")) == 1
-    except OSError:
-        return False
-
-
-class _Forked:
-    """The worker as a fork of this process, when it runs a single thread (``aa plan``, an
-    episode before its language model starts threads): it has Python and the standard
-    library loaded already, so it is ready in the time the translator's import takes,
-    against a new interpreter's start-up besides. It offers what :class:`_Worker` uses of a
-    ``Popen``."""
-
-    def __init__(self, errors):
-        to_child, self._in = os.pipe()
-        self._out, from_child = os.pipe()
-        sys.stdout.flush()
-        sys.stderr.flush()
-        pid = os.fork()
-        if pid == 0:  # the worker: never returns into the caller's code
-            code = 1
-            try:
-                os.dup2(to_child, 0)
-                os.dup2(from_child, 1)
-                os.dup2(errors.fileno(), 2)
-                os.closerange(3, 65536)
-                sys.stdin = open(0, "r", closefd=False)
-                sys.stdout = open(1, "w", closefd=False)
-                sys.stderr = open(2, "w", closefd=False)
-                import importlib.util as iu
-
-                spec = iu.spec_from_file_location("_aa_fd_worker", WORKER)
-                module = iu.module_from_spec(spec)
-                spec.loader.exec_module(module)
-                module.main()
-                code = 0
-            except BaseException:
-                import traceback
-
-                traceback.print_exc()
-            finally:
-                os._exit(code)
-        os.close(to_child)
-        os.close(from_child)
-        self.pid = pid
-        self.stdin = open(self._in, "wb", buffering=0)
-        self.stdout = open(self._out, "rb", buffering=0)
-        self.returncode: int | None = None
-
-    def poll(self) -> int | None:
-        if self.returncode is None:
-            done, status = os.waitpid(self.pid, os.WNOHANG)
-            if done:
-                self.returncode = os.waitstatus_to_exitcode(status)
-        return self.returncode
-
-    def wait(self, timeout: float | None = None) -> int:
-        if self.returncode is None:
-            _, status = os.waitpid(self.pid, 0)
-            self.returncode = os.waitstatus_to_exitcode(status)
-        return self.returncode
-
-    def kill(self) -> None:
-        if self.returncode is None:
-            try:
-                os.kill(self.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-
-
-def _worker_env() -> dict[str, str]:
-    """The worker's environment: ours, with the folder of the ``fast_downward`` package on
-    the path (``-S`` skips site-packages for a faster start; ``-P`` keeps this plugin folder, whose
-    fast_downward.py would shadow the package, off the path)."""
-    env = dict(os.environ)
-    top = str(package_folder("fast_downward.translate").parents[1])
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (top, env.get("PYTHONPATH")) if p)
-    return env
-
-
-class TranslatorPool:
-    """Warm translator workers of this process, reused across calls (one per concurrent call)."""
-
-    def __init__(self):
-        self._idle: list[_Worker] = []
-        self._lock = threading.Lock()
-
-    def _mine(self) -> None:
-        self._idle = [w for w in self._idle if w.alive()]  # after a fork: start afresh
-
-    def warm(self) -> None:
-        """Start a worker now (if none is idle), so it is ready by the first call."""
-        with self._lock:
-            self._mine()
-            if not self._idle:
-                self._idle.append(_Worker())
-
-    def take(self) -> _Worker:
-        with self._lock:
-            self._mine()
-            return self._idle.pop() if self._idle else _Worker()
-
-    def give(self, worker: _Worker) -> None:
-        with self._lock:
-            if worker.alive():
-                self._idle.append(worker)
-            else:
-                worker.close()
-
-    def close(self) -> None:
-        with self._lock:
-            workers, self._idle = self._idle, []
-        for w in workers:
-            w.close()
-
-
-POOL = TranslatorPool()
-atexit.register(POOL.close)
-
-
-@dataclass
-class Translation:
-    returncode: int | None  # None: killed at the limit
-    log: str
-    wall: float
-    cpu: float | None = None  # the translator's CPU seconds
-    pgid: int | None = None  # the translator's process group (gone when translate returns)
-
-
-def translate(folder: Path, args: list[str], deadline: float, cpu_limit: int | None = None,
-              memory_limit: int | None = None) -> Translation:
-    """Run FD's translator on ``args`` in ``folder`` in a warm worker; its process group is
-    killed when ``deadline`` (monotonic) passes."""
-    start = time.monotonic()
-    log = folder / "translate.log"
-    worker = POOL.take()
-    pid = pgid = None
-    rc: int | None = None
-    cpu = None
-    try:
-        # The job goes into the pipe at once: a worker still starting reads it when ready.
-        worker.send({"cwd": str(folder), "args": args, "cpu": cpu_limit, "memory": memory_limit, "log": str(log)})
-        if worker.start(deadline):
-            msg = worker.read(deadline + 5.0)
-            if msg is None or "pid" not in msg:
-                raise WorkerGone(f"the translator worker did not start the job ({msg!r})")
-            pid = pgid = msg["pid"]
-            msg = worker.read(deadline)
-            if msg is None:  # out of time: kill the job's whole group, the worker stays warm
-                kill_group(pid)
-                msg = worker.read(time.monotonic() + 5.0)
-                pid = None
-                if msg is None:
-                    raise WorkerGone("the translator worker did not reap a killed job")
-            else:
-                rc, cpu = msg["rc"], msg.get("cpu")
-                pid = None
-        else:  # the worker did not even start in time
-            worker.proc.kill()
-    except BaseException:
-        if pid is not None:
-            kill_group(pid)
-        worker.proc.kill()
-        worker.proc.wait()
-        raise
-    finally:
-        if worker.proc.poll() is None:
-            POOL.give(worker)
-        else:
-            worker.close()
-    text = log.read_text(errors="replace") if log.is_file() else ""
-    return Translation(rc, text, time.monotonic() - start, cpu, pgid)
-
-
 class FastDownward:
     """Fast Downward (bundled by up-fast-downward): any alias, portfolio or search string."""
 
@@ -470,7 +214,16 @@ class FastDownward:
             return self.options.optimal
         return not self.options.search and self.configuration.startswith("seq-opt")
 
+    def search_string(self) -> str | None:
+        """The search of this configuration as FD's ``--search`` string: the raw ``search``
+        option or one of :data:`CONFIGS`; None for an FD alias or portfolio (``--alias``).
+        Both ways of running FD (:meth:`command`, the driver's command line, and the warm
+        translator with the search binary) take the search from here."""
+        return self.options.search or CONFIGS.get(self.configuration)
+
     def command(self, domain: str, problem: str, time_limit: float) -> list[str]:
+        """FD's driver's command line for this configuration (run with ``driver: true``, and
+        shown in results as what reproduces a run)."""
         o = self.options
         # FD's driver floors the translator's share of the limit: below 2 s it would get none.
         # Short limits are enforced from outside (run_engine) instead.
@@ -479,7 +232,7 @@ class FastDownward:
         if o.memory_limit:
             cmd += ["--overall-memory-limit", o.memory_limit]
         cmd += ["--plan-file", "sas_plan"]
-        search = o.search or CONFIGS.get(self.configuration)
+        search = self.search_string()
         if not search:
             cmd += ["--alias", self.configuration]
         cmd += [domain, problem]
@@ -559,7 +312,7 @@ class FastDownward:
         if tr.returncode != 0:
             return EngineRun(tr.returncode, tr.log, tr.wall, tr.returncode is None, cpu=tr.cpu)
         left = time_limit - (time.monotonic() - start)
-        search = o.search or CONFIGS.get(self.configuration)
+        search = self.search_string()
         options = ["--search", search] if search else search_options(self.configuration)
         if options is None:  # a portfolio: FD's driver runs its parts, on our translation
             fd_limit = max(1, math.ceil(left))
