@@ -37,63 +37,71 @@ import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable, NoReturn
 
 TRANSLATE_OUT_OF_MEMORY, TRANSLATE_OUT_OF_TIME = 20, 21
 TRANSLATE_CRITICAL_ERROR, TRANSLATE_INPUT_ERROR = 30, 31
 
 
-def _translate(job: dict) -> int:
-    """The forked child: translate, then leave with FD's exit code (never returns)."""
-    os.setsid()
-    log = os.open(job["log"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
-    null = os.open(os.devnull, os.O_RDONLY)
-    os.dup2(null, 0)
-    os.dup2(log, 1)
-    os.dup2(log, 2)
+def _child(body: Callable[[], int]) -> NoReturn:
+    """End a forked child with ``body()``'s exit code; a crash prints its traceback (to
+    the child's stderr) and exits with FD's critical-error code. Never returns."""
     code = TRANSLATE_CRITICAL_ERROR
     try:
-        os.chdir(job["cwd"])
-        cpu = job.get("cpu")
-        if cpu:
-            resource.setrlimit(resource.RLIMIT_CPU, (int(cpu), int(cpu) + 1))
-        if job.get("memory"):
-            resource.setrlimit(resource.RLIMIT_AS, (int(job["memory"]), int(job["memory"])))
-        signal.signal(signal.SIGXCPU, lambda *_: os._exit(TRANSLATE_OUT_OF_TIME))
-        # The translator makes many objects and few cycles: collecting less often takes
-        # about a tenth off its time (gc.freeze: the worker's imports are never scanned).
-        gc.freeze()
-        gc.set_threshold(50_000, 20, 20)
-        from fast_downward.translate import pddl_parser
-        from fast_downward.translate.main import main
-        from fast_downward.translate.options import set_options
-
-        try:
-            set_options(list(job["args"]))
-            emergency = b"x" * 10**7  # as FD's translator: room to report running out of memory
-            main()
-            code = 0
-        except MemoryError:
-            del emergency
-            print("Translator ran out of memory")
-            code = TRANSLATE_OUT_OF_MEMORY
-        except pddl_parser.ParseError as exc:
-            print(exc)
-            code = TRANSLATE_INPUT_ERROR
-        except SystemExit as exc:
-            code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else TRANSLATE_CRITICAL_ERROR)
-            if exc.code not in (None, 0) and not isinstance(exc.code, int):
-                print(exc.code)
-    except BaseException:  # a translator crash: its traceback goes to the log
+        code = body()
+    except BaseException:
         import traceback
 
         traceback.print_exc()
-        code = TRANSLATE_CRITICAL_ERROR
     finally:
         try:
             sys.stdout.flush()
             sys.stderr.flush()
         finally:
             os._exit(code)
+
+
+def _translate(job: dict) -> int:
+    """In the forked child: run the translator on ``job``; FD's exit code."""
+    os.setsid()
+    log = os.open(job["log"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    null = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(null, 0)
+    os.dup2(log, 1)
+    os.dup2(log, 2)
+    os.chdir(job["cwd"])
+    cpu = job.get("cpu")
+    if cpu:
+        resource.setrlimit(resource.RLIMIT_CPU, (int(cpu), int(cpu) + 1))
+    if job.get("memory"):
+        resource.setrlimit(resource.RLIMIT_AS, (int(job["memory"]), int(job["memory"])))
+    signal.signal(signal.SIGXCPU, lambda *_: os._exit(TRANSLATE_OUT_OF_TIME))
+    # The translator makes many objects and few cycles: collecting less often takes
+    # about a tenth off its time (gc.freeze: the worker's imports are never scanned).
+    gc.freeze()
+    gc.set_threshold(50_000, 20, 20)
+    from fast_downward.translate import pddl_parser
+    from fast_downward.translate.main import main as translator
+    from fast_downward.translate.options import set_options
+
+    emergency = b"x" * 10**7  # as FD's translator: room to report running out of memory
+    try:
+        set_options(list(job["args"]))
+        translator()
+        return 0
+    except MemoryError:
+        del emergency
+        print("Translator ran out of memory")
+        return TRANSLATE_OUT_OF_MEMORY
+    except pddl_parser.ParseError as exc:
+        print(exc)
+        return TRANSLATE_INPUT_ERROR
+    except SystemExit as exc:
+        if isinstance(exc.code, int):
+            return exc.code
+        if exc.code is not None:
+            print(exc.code)
+        return 0 if exc.code is None else TRANSLATE_CRITICAL_ERROR
 
 
 def _say(message: dict) -> None:
@@ -117,7 +125,7 @@ def main() -> None:
         pid = os.fork()
         if pid == 0:
             signal.signal(signal.SIGINT, signal.SIG_DFL)
-            _translate(job)
+            _child(lambda: _translate(job))
         _say({"pid": pid})
         _, status, usage = os.wait4(pid, 0)
         _say({"rc": os.waitstatus_to_exitcode(status), "cpu": round(usage.ru_utime + usage.ru_stime, 4)})
@@ -219,8 +227,7 @@ class _Forked:
         sys.stderr.flush()
         pid = os.fork()
         if pid == 0:  # the worker: never returns into the caller's code
-            code = 1
-            try:
+            def serve() -> int:
                 os.dup2(to_child, 0)
                 os.dup2(from_child, 1)
                 os.dup2(errors.fileno(), 2)
@@ -229,17 +236,9 @@ class _Forked:
                 sys.stdout = open(1, "w", closefd=False)
                 sys.stderr = open(2, "w", closefd=False)
                 main()
-                code = 0
-            except BaseException:
-                import traceback
+                return 0
 
-                traceback.print_exc()
-            finally:
-                try:
-                    sys.stdout.flush()
-                    sys.stderr.flush()
-                finally:
-                    os._exit(code)
+            _child(serve)
         os.close(to_child)
         os.close(from_child)
         self.pid = pid
