@@ -30,6 +30,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -85,16 +86,24 @@ def load() -> list[float]:
     return [round(x, 2) for x in os.getloadavg()]
 
 
+def timed(cmd: list[str], **kwargs) -> tuple[subprocess.CompletedProcess, float, float]:
+    """Run ``cmd``; its wall clock, and the CPU seconds of it and every descendant it reaped."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.monotonic()
+    p = subprocess.run(cmd, capture_output=True, text=True, env=ENV, **kwargs)
+    wall = time.monotonic() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return p, wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
 def run_aa(domain: Path, problem: Path, config: str, limit: float) -> dict:
     cmd = [str(BIN / "aa"), "plan", str(domain), str(problem), "--config", config, "--time-limit", f"{limit:g}", "--json"]
-    t = time.monotonic()
-    p = subprocess.run(cmd, capture_output=True, text=True, env=ENV)
-    wall = time.monotonic() - t
+    p, wall, cpu = timed(cmd)
     try:
         out = json.loads(p.stdout)
     except json.JSONDecodeError:
         out = {"status": "error", "message": (p.stderr or p.stdout).strip()[-300:]}
-    return {"wall": wall, "rc": p.returncode, "solved": p.returncode == 0, "status": out.get("status"),
+    return {"wall": wall, "cpu": cpu, "rc": p.returncode, "solved": p.returncode == 0, "status": out.get("status"),
             "cost": out.get("cost"), "steps": out.get("steps"), "warned": "warning:" in p.stderr,
             "message": out.get("message") or (p.stderr.strip()[-300:] if p.returncode else None)}
 
@@ -103,16 +112,14 @@ def run_fd(domain: Path, problem: Path, config: str, limit: float) -> dict:
     with tempfile.TemporaryDirectory(prefix="fd-driver-") as tmp:
         cmd = [sys.executable, str(driver()), "--overall-time-limit", f"{int(limit)}s", "--alias", config,
                str(domain), str(problem)]
-        t = time.monotonic()
-        p = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, env=ENV)
-        wall = time.monotonic() - t
+        p, wall, cpu = timed(cmd, cwd=tmp)
         plans = sorted(Path(tmp).glob("sas_plan*"))
         text = plans[-1].read_text() if plans else ""
     cost = None
     for line in text.splitlines():
         if line.startswith("; cost ="):
             cost = float(line.split("=")[1].split()[0])
-    return {"wall": wall, "rc": p.returncode, "solved": bool(plans) and p.returncode == 0, "cost": cost}
+    return {"wall": wall, "cpu": cpu, "rc": p.returncode, "solved": bool(plans) and p.returncode == 0, "cost": cost}
 
 
 def compare(files: list[tuple[str, Path, Path]], config: str, limit: float, repeat: int) -> list[dict]:
@@ -124,6 +131,7 @@ def compare(files: list[tuple[str, Path, Path]], config: str, limit: float, repe
             fd.append(run_fd(dom, prob, config, limit))
         rec = {"set": label, "problem": str(prob), "config": config, "limit": limit,
                "aa_wall": [round(r["wall"], 3) for r in aa], "fd_wall": [round(r["wall"], 3) for r in fd],
+               "aa_cpu": [round(r["cpu"], 3) for r in aa], "fd_cpu": [round(r["cpu"], 3) for r in fd],
                "aa_solved": aa[0]["solved"], "fd_solved": fd[0]["solved"], "aa_cost": aa[0]["cost"],
                "fd_cost": fd[0]["cost"], "warned": aa[0]["warned"], "message": aa[0]["message"], "load": load()}
         records.append(rec)
@@ -153,12 +161,13 @@ def episode_calls(configs: list[str], repeat: int) -> list[dict]:
         planner.solve(domain.problem(scene, scene.state(), domain.goal_of(domain.routine(activities=3, seed=99)[:1])), 10)
         for seed in range(5):
             problem = domain.problem(scene, scene.state(), domain.goal_of(domain.routine(activities=3, seed=seed)[:1]))
-            walls = []
+            walls, cpus = [], []
             for _ in range(repeat):
                 t = time.monotonic()
                 r = planner.solve(problem, 10)
                 walls.append(round(time.monotonic() - t, 4))
-            records.append({"config": config, "seed": seed, "walls": walls, "status": r.status.value,
+                cpus.append(round(planner.last_run.cpu or 0.0, 4))  # translator + search processes
+            records.append({"config": config, "seed": seed, "walls": walls, "cpus": cpus, "status": r.status.value,
                             "cost": r.cost, "load": load()})
     return records
 
@@ -179,6 +188,7 @@ def corpus(config: str, limit: float) -> list[dict]:
             v = planning.validate(planning.load_problem(dom, prob), steps, validator="unified-planning")
             up = {"valid": v.valid, "cost": v.cost, "message": v.message}
         rec = {"problem": str(prob.relative_to(eai_folder())), "aa_wall": round(aa["wall"], 3), "fd_wall": round(fd["wall"], 3),
+               "aa_cpu": round(aa["cpu"], 3), "fd_cpu": round(fd["cpu"], 3),
                "aa_solved": aa["solved"], "fd_solved": fd["solved"], "aa_status": aa["status"], "aa_cost": aa["cost"],
                "fd_cost": fd["cost"], "up": up, "warned": aa["warned"], "message": aa["message"], "load": load()}
         records.append(rec)
@@ -235,20 +245,24 @@ def main(argv: list[str] | None = None) -> int:
 
     print(f"`aa plan` against FD's driver, --config/--alias {args.config}, time limit {args.time_limit:g} s, "
           f"median of {repeat} per problem\n")
-    print("| problems | n | aa plan median s | FD driver median s | ratio (median of per-problem) | max ratio | same verdict |")
-    print("|---|---|---|---|---|---|---|")
+    print("| problems | n | aa plan median s | FD driver median s | wall ratio (median of per-problem) | max |"
+          " aa CPU s | FD CPU s | CPU ratio | same verdict |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for label in dict.fromkeys(r["set"] for r in records):
         rs = [r for r in records if r["set"] == label]
         ratios = [median(r["aa_wall"]) / median(r["fd_wall"]) for r in rs]
+        cpu_ratios = [median(r["aa_cpu"]) / median(r["fd_cpu"]) for r in rs]
         print(f"| {label} | {len(rs)} | {median([median(r['aa_wall']) for r in rs]):.2f} | "
               f"{median([median(r['fd_wall']) for r in rs]):.2f} | {median(ratios):.2f} | {max(ratios):.2f} | "
-              f"{sum(r['aa_solved'] == r['fd_solved'] for r in rs)}/{len(rs)} |")
+              f"{median([median(r['aa_cpu']) for r in rs]):.2f} | {median([median(r['fd_cpu']) for r in rs]):.2f} | "
+              f"{median(cpu_ratios):.2f} | {sum(r['aa_solved'] == r['fd_solved'] for r in rs)}/{len(rs)} |")
     print(f"\n`aa --version`: median {median(versions):.3f} s of {len(versions)} (min {min(versions):.3f}, max {max(versions):.3f})\n")
-    print("| episode call, single task | calls | median s | max s |")
-    print("|---|---|---|---|")
+    print("| episode call, single task | calls | median wall s | max wall s | median CPU s (FD's processes) |")
+    print("|---|---|---|---|---|")
     for config in dict.fromkeys(c["config"] for c in calls):
         walls = [w for c in calls if c["config"] == config for w in c["walls"]]
-        print(f"| {config} | {len(walls)} | {median(walls):.3f} | {max(walls):.3f} |")
+        cpus = [w for c in calls if c["config"] == config for w in c["cpus"]]
+        print(f"| {config} | {len(walls)} | {median(walls):.3f} | {max(walls):.3f} | {median(cpus):.3f} |")
     print(f"\nload before {meta['load_before']}, after {meta['load_after']}; {meta['seconds']:.0f} s")
     return 0
 
