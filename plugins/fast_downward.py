@@ -28,6 +28,7 @@ import re
 import sys
 import tempfile
 import time
+import warnings
 from importlib import metadata
 from pathlib import Path
 
@@ -36,7 +37,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 from aa_framework import PlanningProblem, PlanResult, PlanStatus, hookimpl
 from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine
 
-from .fast_downward_worker import POOL, translate
+from .fast_downward_worker import POOL, WorkerGone, translate
 
 ENGINE = "fast-downward"
 DEFAULT_ALIAS = "seq-sat-lama-2011"
@@ -267,10 +268,17 @@ class FastDownward:
             folder = Path(tmp)
             (folder / "domain.pddl").write_text(compiled.problem.domain)
             (folder / "problem.pddl").write_text(compiled.problem.problem)
-            if self.options.driver:
-                run = run_engine(cmd, folder, time_limit, grace=GRACE, watch="sas_plan*", enough=_has_plan(folder))
-            else:
-                run = self._run(folder, start, time_limit)
+            run = None
+            if not self.options.driver:
+                try:
+                    run = self._run(folder, start, time_limit)
+                except WorkerGone as exc:  # no warm translator here: FD's own driver does it all
+                    warnings.warn(f"{ENGINE}: {exc}; running FD's driver instead", RuntimeWarning, stacklevel=2)
+                    for leftover in folder.glob("sas_plan*"):
+                        leftover.unlink()
+            if run is None:
+                left = max(time_limit - (time.monotonic() - start), 0.0)
+                run = run_engine(cmd, folder, left, grace=GRACE, watch="sas_plan*", enough=_has_plan(folder))
             self.last_run = run
             plans = [parse_plan(text) for text in _plan_texts(folder)]
         shown = ["fast-downward.py", *cmd[2:]]  # as a user would type it (files: the problem's PDDL)

@@ -258,6 +258,19 @@ def test_a_translation_that_overruns_is_killed_from_outside_and_the_worker_survi
     assert easy.solved
 
 
+def test_fast_downwards_driver_takes_over_when_no_worker_starts(monkeypatch):
+    from aa_plugins import fast_downward_worker
+
+    monkeypatch.setattr(fast_downward_worker, "WORKER", fast_downward_worker.WORKER.with_name("no-such-worker.py"))
+    monkeypatch.setattr(fast_downward_worker, "_one_thread", lambda: False)  # a new interpreter, which fails
+    fast_downward_worker.POOL.close()
+    problem = planning.load_problem(PDDL / "kitchen-domain.pddl", PDDL / "kitchen-easy.pddl")
+    with pytest.warns(RuntimeWarning, match="running FD's driver instead"):
+        result = fd(config="seq-opt-lmcut").solve(problem, 10)
+    assert result.status == PlanStatus.SOLVED_OPTIMALLY and result.cost == 44
+    assert not [w for w in fast_downward_worker.POOL._idle if not w.alive()]
+
+
 def test_a_translation_out_of_time_is_a_timeout(tmp_path):
     result = fd(config="lama-first").solve(wide_problem(tmp_path), 1)
     assert result.status == PlanStatus.TIMEOUT, result.message  # FD's own CPU limit, or the kill
