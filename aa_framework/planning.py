@@ -36,8 +36,8 @@ from typing import Any, Callable
 
 from .errors import BadInput
 from .model import PlanningProblem, PlanResult, PlanStatus, PlanStep, SoftGoal, atom, atom_terms
-from .simulation import StepError, World, replay
 from .pddl import CheckedPair, check_pair, parse_sexpr, read_text, unparse
+from .simulation import StepError, World, replay
 
 # ----------------------------------------------------------------------------- reading
 
@@ -88,7 +88,7 @@ def _up_parse(domain_text: str, problem_text: str, where: str | None):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            return reader.parse_problem_string(domain_text, problem_text)
+            return reader.parse_problem_string(domain_text.lower(), problem_text.lower())  # PDDL ignores case
     except Exception as exc:  # what our own check lets through but unified-planning refuses
         raise BadInput(f"unified-planning rejects this PDDL pair: {_first_line(exc)}", where) from None
 
@@ -507,7 +507,6 @@ class _ExitWatch:
 def _limit(pid: int, cpu: int | None, memory: int | None) -> None:
     """FD's driver's limits, set on a started process: soft CPU seconds (SIGXCPU, which FD
     turns into its out-of-time exit code) with a hard limit a second later, and memory."""
-
     try:
         if cpu is not None:
             resource.prlimit(pid, resource.RLIMIT_CPU, (cpu, cpu + 1))
