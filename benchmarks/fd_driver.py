@@ -140,13 +140,20 @@ def compare(files: list[tuple[str, Path, Path]], config: str, limit: float, repe
     return records
 
 
-def version_times(n: int = 10) -> list[float]:
+def version_times(n: int = 10) -> list[tuple[float, float]]:
+    """(wall, CPU) seconds of ``aa --version``, ``n`` times."""
     out = []
     for _ in range(n):
-        t = time.monotonic()
-        subprocess.run([str(BIN / "aa"), "--version"], capture_output=True, env=ENV, check=True)
-        out.append(round(time.monotonic() - t, 4))
+        p, wall, cpu = timed([str(BIN / "aa"), "--version"])
+        assert p.returncode == 0, p.stderr
+        out.append((round(wall, 4), round(cpu, 4)))
     return out
+
+
+def print_versions(versions: list[tuple[float, float]]) -> None:
+    walls, cpus = [w for w, _ in versions], [c for _, c in versions]
+    print(f"`aa --version`: median {median(walls):.3f} s wall of {len(walls)} (min {min(walls):.3f}, max {max(walls):.3f});"
+          f" median CPU {median(cpus):.3f} s\n")
 
 
 def episode_calls(configs: list[str], repeat: int) -> list[dict]:
@@ -208,12 +215,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="runs per problem and command (default %(default)s)")
     ap.add_argument("--corpus", action="store_true", help="the whole EAI corpus once instead")
     ap.add_argument("--quick", action="store_true", help="2 problems per set, 1 run each")
+    ap.add_argument("--version-only", action="store_true", help="only `aa --version`, 10 times")
     ap.add_argument("--out", default=None, help="JSON output (default benchmarks/results/fd_driver[_corpus].json)")
     args = ap.parse_args(argv)
     out = Path(args.out or ROOT / "benchmarks" / "results" / ("fd_driver_corpus.json" if args.corpus else "fd_driver.json"))
     meta = {"command": " ".join(["benchmarks/fd_driver.py", *(argv if argv is not None else sys.argv[1:])]),
             "load_before": load(), "started": time.strftime("%Y-%m-%d %H:%M:%S"), "cpus": os.cpu_count()}
     started = time.monotonic()
+    if args.version_only:
+        print_versions(version_times(10))
+        print(f"load before {meta['load_before']}, after {load()}")
+        return 0
     if args.corpus:
         records = corpus(args.config, args.time_limit)
         meta.update(load_after=load(), seconds=round(time.monotonic() - started, 1))
@@ -256,7 +268,8 @@ def main(argv: list[str] | None = None) -> int:
               f"{median([median(r['fd_wall']) for r in rs]):.2f} | {median(ratios):.2f} | {max(ratios):.2f} | "
               f"{median([median(r['aa_cpu']) for r in rs]):.2f} | {median([median(r['fd_cpu']) for r in rs]):.2f} | "
               f"{median(cpu_ratios):.2f} | {sum(r['aa_solved'] == r['fd_solved'] for r in rs)}/{len(rs)} |")
-    print(f"\n`aa --version`: median {median(versions):.3f} s of {len(versions)} (min {min(versions):.3f}, max {max(versions):.3f})\n")
+    print()
+    print_versions(versions)
     print("| episode call, single task | calls | median wall s | max wall s | median CPU s (FD's processes) |")
     print("|---|---|---|---|---|")
     for config in dict.fromkeys(c["config"] for c in calls):

@@ -324,8 +324,13 @@ def modules_after(*args: str) -> set[str]:
 
 
 def test_aa_version_imports_nothing_heavy():
+    from importlib import metadata
+
+    out = run_aa("--version")
+    assert out.returncode == 0 and out.stdout.split()[-1] == metadata.version("aa-framework")
     loaded = modules_after("--version")
-    assert not loaded & {*HEAVY, "pydantic", "yaml", "pluggy"}, loaded & {*HEAVY, "pydantic", "yaml", "pluggy"}
+    light = {*HEAVY, "pydantic", "yaml", "pluggy", "importlib_metadata"}
+    assert not loaded & light, loaded & light
 
 
 def test_aa_plan_imports_only_what_it_runs():

@@ -8,6 +8,7 @@ import traceback
 
 import click
 
+from .. import __version__
 from ..errors import AAError
 
 
@@ -47,7 +48,7 @@ class Context:
 
 @click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.option("--debug", is_flag=True, help="Show tracebacks instead of one-line errors (anywhere on the line).")
-@click.version_option(package_name="aa-framework", prog_name="aa")
+@click.version_option(version=__version__, prog_name="aa")  # not package_name=: importlib.metadata costs 20 ms
 @click.pass_context
 def cli(ctx: click.Context, debug: bool) -> None:
     """Anticipate & Act: anticipate upcoming household tasks with a language model, plan
