@@ -1,9 +1,11 @@
-"""Just enough PDDL to read problem files and write problems: s-expressions in, text out.
+"""The project's PDDL reader: s-expressions in, text out, and the checks Fast Downward makes.
 
-Planners get the PDDL text itself and parse it with their own engines; this module
-lets the core read a problem's objects, initial state and goal (for bare
-``domain.pddl`` + ``problem.pddl`` runs) and write the joint-goal problems the
-pipeline asks for.
+It is the one reader on the planning path: :func:`check_pair` reads a domain and problem
+once and checks them as FD reads them (what FD rejects is a :class:`BadInput` with the file
+and line; initial facts that do not fit their predicate's types are left out, see
+:class:`CheckedPair`), :mod:`aa_framework.simulation` replays plans on what it read, and
+:func:`write_problem` writes the joint-goal problems the pipeline asks for. Engines get the
+PDDL text itself.
 """
 
 from __future__ import annotations

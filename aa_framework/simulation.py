@@ -9,9 +9,11 @@ the scene such as ``(travel ?from ?to)``, or arithmetic over them. Numeric effec
 other fluents are rejected when the domain is read.
 
 The domain is parsed once per domain text (:func:`compiled`) and grounded lazily, one
-step at a time, so applying a plan costs microseconds per step. The simulator executor
-and the VirtualHome executor track the PDDL state with it, and the episode loop uses it
-to find where a plan achieves a task (the receding strategy)::
+step at a time, so applying a plan costs microseconds per step. It validates every plan
+a planner returns (:func:`replay`, through :func:`aa_framework.planning.validate`, which
+the tests cross-check against unified-planning's validator); the simulator executor and
+the VirtualHome executor track the PDDL state with it, and the episode loop uses it to
+find where a plan achieves a task (the receding strategy)::
 
     world = World(domain_text, scene)
     facts = world.apply(scene.state().facts, PlanStep(action="move", args=["kitchen", "pantry"]))

@@ -1,12 +1,19 @@
 """The ``fast-downward`` planner: Fast Downward as bundled by up-fast-downward.
 
-FD's own driver runs on the PDDL text itself (so it plans any PDDL that FD accepts, also
-what unified-planning's reader would refuse), in a temporary folder, with the time limit
-given to FD (``--overall-time-limit``) and enforced from outside: the whole process group
-is killed at the limit plus a grace period. Anytime configurations write ``sas_plan.1``,
-``sas_plan.2``...; the best plan found when the time is up is the result. Every plan is
-replayed by :mod:`aa_framework.planning`, which recomputes its cost; an invalid plan is an
-error, never a result.
+FD runs on the PDDL text itself (so it plans any PDDL that FD accepts, also what
+unified-planning's reader would refuse), in a temporary folder, as FD's own driver would
+run it but without the driver's start-up: FD's translator runs in a warm worker process
+(:mod:`aa_plugins.fast_downward_worker`, one fresh child per problem), then the search
+binary runs on its ``output.sas`` with the configuration's search options (an alias's as
+FD's ``aliases.py`` has them; a portfolio goes through FD's driver on that ``output.sas``).
+Each part gets the CPU limit FD's driver would give it, and the time limit is enforced
+from outside too: a translation or search still running at the limit plus :data:`GRACE`
+is killed with its whole process group. Anytime configurations write ``sas_plan.1``,
+``sas_plan.2``...; once the limit has passed with a complete plan they are stopped, and
+the best plan is the result. ``driver: true`` runs FD's own driver for each call instead
+(and it takes over when no worker can start). Every plan is replayed by
+:mod:`aa_framework.planning`, which recomputes its cost; an invalid plan is an error,
+never a result.
 
 Options::
 
