@@ -24,7 +24,7 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from aa_framework import PlanningProblem, PlanResult, PlanStatus, hookimpl
-from aa_framework.planning import package_folder, compile_soft_goals, finish, parse_plan, run_engine
+from aa_framework.planning import compile_soft_goals, finish, package_folder, parse_plan, run_engine
 
 ENGINE = "enhsp"
 GRACE = 1.0

@@ -55,6 +55,7 @@ def fd(**options):
 # --------------------------------------------------------------------------- ill-typed facts
 
 
+@pytest.mark.slow
 @needs_eai
 def test_ill_typed_initial_facts_are_left_out_with_one_warning_and_planned():
     problem = eai(ILL_TYPED)
@@ -153,6 +154,7 @@ def test_own_validator_agrees_with_unified_planning_on_test_pddl(case):
             cross_check(problem, bad)
 
 
+@pytest.mark.slow
 def test_own_validator_agrees_with_unified_planning_on_household():
     household = registry().build("domain", "household")
     scene = household.scene("default")
@@ -166,6 +168,7 @@ def test_own_validator_agrees_with_unified_planning_on_household():
                 cross_check(problem, bad)
 
 
+@pytest.mark.slow
 @needs_eai
 def test_own_validator_agrees_with_unified_planning_on_the_eai_corpus():
     checked = 0
