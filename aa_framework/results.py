@@ -10,16 +10,41 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Iterable
 
 _SECRET_WORDS = ("api_key", "apikey", "authorization", "secret", "password", "token")
+_SECRET_VAR = re.compile(r"KEY|TOKEN|SECRET|PASSWORD|PASSWD|CREDENTIAL", re.I)
+MIN_SECRET = 8  # shorter values are not treated as secrets (they would mangle ordinary text)
 
 
-def scrub(data: Any) -> Any:
-    """A copy of ``data`` without values under key-like names (API keys never reach results)."""
+def secret_values(also: str | None = None) -> list[str]:
+    """The values of the environment variables whose names say they hold a secret
+    (``OPENAI_API_KEY``, ``*TOKEN*``, ...), plus the variable ``also`` names; longest first.
+    A server's error text may repeat whichever key it was sent, so all of them are scrubbed."""
+    found = {v for k, v in os.environ.items() if _SECRET_VAR.search(k) and len(v) >= MIN_SECRET}
+    if also and len(os.environ.get(also, "")) >= MIN_SECRET:
+        found.add(os.environ[also])
+    return sorted(found, key=len, reverse=True)
+
+
+def scrub_text(text: str, also: str | None = None) -> str:
+    """``text`` with every secret of the environment (see :func:`secret_values`) as ``***``."""
+    if not text:
+        return text
+    for secret in secret_values(also):
+        if secret in text:
+            text = text.replace(secret, "***")
+    return text
+
+
+def scrub(data: Any, _secrets: list[str] | None = None) -> Any:
+    """A copy of ``data`` without values under key-like names, and with the environment's
+    secret values replaced in every string (API keys never reach results)."""
+    secrets = secret_values() if _secrets is None else _secrets
     if isinstance(data, dict):
         out = {}
         for k, v in data.items():
@@ -27,10 +52,14 @@ def scrub(data: Any) -> Any:
             if any(w in lk for w in _SECRET_WORDS) and not lk.endswith(("_env", "_tokens", "tokens")) and isinstance(v, str):
                 out[k] = "***"
             else:
-                out[k] = scrub(v)
+                out[k] = scrub(v, secrets)
         return out
-    if isinstance(data, list):
-        return [scrub(v) for v in data]
+    if isinstance(data, (list, tuple)):
+        return [scrub(v, secrets) for v in data]
+    if isinstance(data, str) and secrets:
+        for secret in secrets:
+            if secret in data:
+                data = data.replace(secret, "***")
     return data
 
 

@@ -1,0 +1,302 @@
+"""The :class:`LLM` anticipator: its options, and how a request becomes an answer.
+
+``mode: score`` (the default for ``local/`` models) ranks the candidates by the model's
+likelihood (:mod:`.scoring`); ``mode: generate`` (the default for the rest) has the model
+write JSON (:mod:`.generation`). Both cache what they get (:mod:`.cache`) and make their
+calls through :mod:`.calls` (or :mod:`.local` in process).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any, Callable, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from aa_framework import Anticipation, AnticipationFailed, AnticipationRequest, BadInput
+
+from . import generation, scoring
+from .cache import Cache, default_cache_dir
+from .calls import MAX_TEXT, Call, Caller, litellm_module
+from .parsing import Matched
+from .prompts import TEMPLATES, LLMPrompts
+
+LOCAL_PREFIX = "local/"
+SCORE_VERSION = "score/1"  # part of the scoring cache key: change it when scoring changes
+MAX_RAW = 4000  # characters of the model's text kept in Anticipation.raw
+_setup_lock = threading.Lock()
+
+
+class LLM:
+    """Anticipate with a language model. See the package docstring and docs/anticipators.md."""
+
+    class Options(BaseModel):
+        model_config = ConfigDict(extra="forbid")
+
+        model: str = Field("local/smollm2", description="A litellm model string.")
+        api_base: str | None = Field(None, description="Server URL, e.g. http://localhost:8000/v1.")
+        api_version: str | None = Field(None, description="Azure's API version.")
+        api_key_env: str | None = Field(
+            None, description="Environment variable holding the key (default: the provider's own)."
+        )
+        mode: Literal["auto", "score", "generate"] = Field(
+            "auto", description="score: rank the candidates by likelihood; generate: the model writes JSON; "
+            "auto: score for local/ models, generate for the rest.",
+        )
+        normalise: Literal["mean", "sum"] = Field(
+            "mean", description="Scoring: a candidate's log-probability per token (mean) or in total (sum)."
+        )
+        beam: int = Field(1, ge=1, le=16, description="Scoring: partial answers kept per step (1: greedy).")
+        temperature: float = Field(0.0, ge=0)
+        max_tokens: int | None = Field(None, ge=1, description="Default: enough for `horizon` ids.")
+        timeout: float = Field(60.0, gt=0, description="Seconds per call: a deadline (docs/anticipators.md).")
+        examples: bool = Field(False, description="Add two worked examples (the paper's 'with context').")
+        constrain: Literal["auto", "none", "order"] = Field(
+            "auto", description="order: only tasks that can come next; auto: order for local/ models."
+        )
+        structured: Literal["auto", "schema", "json-object-schema", "json", "none"] = Field(
+            "auto",
+            description="How to ask for JSON: a JSON schema (OpenAI's json_schema), a schema inside JSON "
+            "mode (llama.cpp's server: json_object with schema), JSON mode, or the prompt only.",
+        )
+        retries: int = Field(2, ge=0, description="Re-asks after unusable output, with the error fed back.")
+        transient_retries: int = Field(4, ge=0, description="Retries after 429, 5xx, timeouts, lost connections.")
+        backoff: float = Field(1.0, ge=0, description="First back-off in seconds; doubles each retry (max 30).")
+        cache: bool = True
+        cache_dir: str | None = Field(None, description="Default: $AA_FRAMEWORK_CACHE/llm or ~/.cache/aa-framework/llm.")
+        concurrency: int = Field(4, ge=1, description="Calls in flight in anticipate_many.")
+        prompt_dir: str | None = Field(None, description="A folder of replacement templates (NAME.txt).")
+        system_template: str | None = None
+        user_template: str | None = None
+        example_template: str | None = None
+        examples_template: str | None = None
+        context_template: str | None = None
+        question_template: str | None = None
+        step_template: str | None = None
+        retry_template: str | None = None
+        score_template: str | None = None
+        score_day_template: str | None = None
+        score_context_template: str | None = None
+
+    def __init__(self, options: Options | None = None):
+        self.options = o = options or self.Options()
+        self.local = o.model.startswith(LOCAL_PREFIX)
+        if self.local:
+            from . import local
+
+            local.model_path(o.model[len(LOCAL_PREFIX):])  # BadInput now, not at the first call
+        self.order = o.constrain == "order" or (o.constrain == "auto" and self.local)
+        self.scoring = o.mode == "score" or (o.mode == "auto" and self.local)
+        if self.scoring and not self.local and not o.api_base:
+            raise BadInput("mode: score over a server needs api_base (an OpenAI-compatible /completions endpoint "
+                           "that returns the prompt's log-probabilities); use mode: generate otherwise")
+        self.prompts = LLMPrompts(o.prompt_dir, {n: getattr(o, f"{n}_template") for n in TEMPLATES}, o.examples)
+        self.cache = Cache((o.cache_dir or default_cache_dir()) if o.cache else None)
+        if o.api_key_env and not __import__("os").environ.get(o.api_key_env):
+            raise BadInput(f"api_key_env names {o.api_key_env}, which is not set in the environment")
+        self.caller = Caller(o)
+        self._setup_done = False
+        self._schema: bool | None = None
+
+    def versions(self) -> dict[str, Any]:
+        """What it runs on (recorded in the results folder's run.json and summary): litellm,
+        and for a local model its file with the file's SHA-256."""
+        from importlib import metadata
+
+        about: dict[str, Any] = {"engines": {"litellm": metadata.version("litellm")}, "models": [{"model": self.options.model}]}
+        if self.local:
+            from . import local
+
+            described = local.describe(self.options.model[len(LOCAL_PREFIX):])
+            about["engines"].update(described["engines"])
+            about["models"] = described["models"]
+        return about
+
+    # --- what the pipeline calls
+
+    def anticipate(self, request: AnticipationRequest) -> Anticipation:
+        if request.horizon == 0 or not [t for t in request.tasks.ids() if t not in set(request.observed)]:
+            return Anticipation(tasks=[], confidence=[] if self.scoring else None)
+        self._setup()
+        stats = generation.Stats(self.options.model)
+        if self.scoring:
+            return self._score(request, stats)
+        messages = self.prompts.messages(request)
+        if self.order and self._schema_ok():
+            tasks, rejected = generation.stepwise(self, request, messages, stats)
+            matched = Matched(tasks=tasks, **rejected)
+        else:
+            matched = generation.whole(self, request, messages, stats)
+        usage = stats.usage()
+        if matched.out_of_order:
+            usage["out_of_order"] = len(matched.out_of_order)
+        raw = "\n".join(stats.raw)
+        return Anticipation(tasks=matched.tasks, hallucinated=matched.hallucinated, repeats=matched.repeats,
+                            usage=usage, raw=raw[:MAX_RAW] or None)
+
+    def anticipate_many(self, requests: list[AnticipationRequest]) -> list[Anticipation | AnticipationFailed]:
+        """Answer many requests with up to ``concurrency`` calls in flight, in order; a
+        request that fails gives its :class:`AnticipationFailed` in its place."""
+
+        def one(req: AnticipationRequest) -> Anticipation | AnticipationFailed:
+            try:
+                return self.anticipate(req)
+            except AnticipationFailed as exc:
+                return exc
+
+        self._setup()
+        if self.local:  # one llama.cpp context: in order, so each request reuses the last one's prefix
+            return [one(r) for r in requests]
+        pool = ThreadPoolExecutor(max_workers=self.options.concurrency)
+        try:
+            return list(pool.map(one, requests))
+        except KeyboardInterrupt:
+            # Ctrl-C: start no more calls; only those already in flight finish
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        finally:
+            pool.shutdown(wait=False)
+
+    def messages(self, request: AnticipationRequest) -> list[dict[str, str]]:
+        """The chat messages of the generate mode (without the final question)."""
+        return self.prompts.messages(request)
+
+    # --- scoring
+
+    def _score(self, request: AnticipationRequest, stats: generation.Stats) -> Anticipation:
+        prefix, today = self.prompts.scoring(request)
+        counts = {"steps": 0, "cached": 0, "prompt_tokens": 0}
+        tasks, confidence, scored = scoring.search(
+            request, prefix=prefix, today=today, line=lambda t: self.prompts.line(request.tasks, t),
+            backend=self._scorer(counts), order=self.order, extra=request.context is not None,
+            normalise=self.options.normalise, beam=self.options.beam,
+        )
+        usage = {"model": self.options.model, "mode": "score", "calls": counts["steps"],
+                 "cached_calls": counts["cached"], "candidates": scored, "prompt_tokens": counts["prompt_tokens"],
+                 "completion_tokens": 0, "cost": None if not self.local else 0.0,
+                 "seconds": round(time.perf_counter() - stats.started, 4)}
+        return Anticipation(tasks=tasks, confidence=[round(c, 6) for c in confidence], usage=usage)
+
+    def _scorer(self, counts: dict) -> scoring.Backend:
+        o = self.options
+
+        def backend(prefix: str, text: str, continuations: list[str]) -> list[list[float]]:
+            counts["steps"] += 1
+            key = Cache.key({"mode": SCORE_VERSION, "model": o.model, "api_base": o.api_base,
+                             "prefix": prefix, "text": text, "continuations": continuations})
+
+            def fits(v: Any) -> bool:
+                lps = v.get("logprobs") if isinstance(v, dict) else None
+                return (isinstance(lps, list) and len(lps) == len(continuations)
+                        and all(isinstance(lp, list) and lp and all(isinstance(x, (int, float)) and x <= 0 for x in lp)
+                                for lp in lps))
+
+            hit = self.cache.get(key, fits)
+            if hit is not None:
+                counts["cached"] += 1
+                return hit["logprobs"]
+            if self.local:
+                out, tokens = self._score_local(prefix, text, continuations)
+            else:
+                out, tokens = [], 0
+                for c in continuations:
+                    lp, n = self.caller.logprobs(prefix + text + c, len(prefix + text))
+                    out.append(lp)
+                    tokens += n
+            counts["prompt_tokens"] += tokens
+            if fits({"logprobs": out}):
+                self.cache.put(key, {"logprobs": out})
+            return out
+
+        return backend
+
+    def _score_local(self, prefix: str, text: str, continuations: list[str]) -> tuple[list[list[float]], int]:
+        from . import local
+
+        with local.deadline(self.options.timeout):
+            sc = local.scorer(self.options.model[len(LOCAL_PREFIX):])
+            before = len(sc.tokens)
+            try:
+                out = sc.score(sc.tokenize(prefix, bos=True) + sc.tokenize(text), [sc.tokenize(c) for c in continuations])
+            except local.Deadline:
+                raise AnticipationFailed(f"{self.options.model}: the {self.options.timeout:g} s deadline passed "
+                                         "while the local model was scoring") from None
+            return out, max(0, len(sc.tokens) - before)
+
+    # --- one chat call of the generate mode: cache, structured output
+
+    def _schema_ok(self) -> bool:
+        if self._schema is None:
+            self._schema = self._supports_schema()
+        return self._schema
+
+    def _supports_schema(self) -> bool:
+        s = self.options.structured
+        if s in ("schema", "json-object-schema") or self.local:
+            return True
+        if s != "auto":
+            return False
+        try:
+            return bool(litellm_module().supports_response_schema(self.options.model))
+        except Exception:
+            return False
+
+    def _response_format(self, schema: dict) -> dict | None:
+        s = self.options.structured
+        if s == "json-object-schema":
+            return {"type": "json_object", "schema": schema}
+        if self._schema_ok():
+            return {"type": "json_schema", "json_schema": {"name": "anticipation", "schema": schema, "strict": False}}
+        if s == "none":
+            return None
+        return {"type": "json_object"}
+
+    def _setup(self) -> None:
+        if self._setup_done:
+            return
+        with _setup_lock:
+            litellm_module()
+            if self.local:
+                from . import local
+
+                local.register()
+            self._setup_done = True
+
+    def call(self, messages: list[dict], schema: dict, max_tokens: int, seed: int, stats: generation.Stats,
+             usable: Callable[[str], bool] = lambda text: bool(text.strip())) -> str:
+        """The model's text for ``messages``: from the cache when an entry is there and
+        ``usable``, else asked (and cached only when ``usable``)."""
+        o = self.options
+        params: dict[str, Any] = {"temperature": o.temperature, "max_tokens": max_tokens, "seed": seed}
+        fmt = self._response_format(schema)
+        if fmt is not None:
+            params["response_format"] = fmt
+        backend = None
+        if self.local:
+            from . import local
+
+            backend = local.DECODER
+        key = Cache.key({"model": o.model, "api_base": o.api_base, "api_version": o.api_version,
+                         "backend": backend, "messages": messages, "params": params})
+
+        def fits(v: Any) -> bool:
+            return isinstance(v, dict) and isinstance(v.get("text"), str) and len(v["text"]) <= MAX_TEXT \
+                and usable(v["text"]) and Call.model_validate(v) is not None
+
+        hit = self.cache.get(key, fits)
+        if hit is not None:
+            call = Call(**{**hit, "cached": True, "seconds": 0.0, "cost": 0.0, "transient_retries": 0})
+        else:
+            if self.local:
+                from . import local
+
+                with local.deadline(o.timeout):
+                    call = self.caller.chat(messages, params, local=True)
+            else:
+                call = self.caller.chat(messages, params)
+            if usable(call.text):
+                self.cache.put(key, call.model_dump(exclude={"cached", "seconds", "transient_retries"}))
+        stats.add(call)
+        return call.text

@@ -1,0 +1,97 @@
+"""The scoring mode: rank the closed task set by the model's likelihood.
+
+A small model cannot be asked to *write* the answer, but it can say how likely each
+allowed answer is. The prompt is plain text (:meth:`Prompts.scoring`): the earlier days as
+lists of task names, the worked examples as more such days, then today's tasks so far.
+Each candidate (the tasks that can come next, see :func:`candidates`) is scored by the
+log-probability of its name (and the line's end) as the continuation of that text, per
+token on average (``normalise: mean``) or in total (``sum``). The best candidate is the
+next anticipated task; its name is appended to today's list and the next step is scored
+the same way, ``horizon`` times (greedy), or with ``beam`` partial answers kept at each
+step. ``Anticipation.confidence`` holds, per position, the softmax of that step's
+candidate scores at the chosen task: the probability of that task given the earlier ones.
+
+A backend gives the token log-probabilities: the in-process model
+(:class:`aa_plugins.llm.local.Scorer`, which keeps the day's evaluated prefix) or an
+OpenAI-compatible server's completions endpoint with ``echo`` and ``logprobs``
+(:func:`aa_plugins.llm.calls.completion_logprobs`). Scores are cached per step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+from aa_framework import AnticipationFailed, AnticipationRequest
+
+from .parsing import allowed_next
+
+#: backend(prefix, text, continuations) -> per continuation, its tokens' log-probabilities
+Backend = Callable[[str, str, list[str]], list[list[float]]]
+
+
+def candidates(request: AnticipationRequest, chosen: list[str], order: bool, extra: bool) -> list[str]:
+    """What may come next: with ``order``, each activity's next task (started or not);
+    otherwise every task of the library not yet observed or chosen (the tasks outside any
+    activity only when the request has a context)."""
+    done = list(request.observed) + chosen
+    if order:
+        return allowed_next(request.tasks, done, extra)
+    seen = set(done)
+    return [t.id for t in request.tasks if t.id not in seen and (t.activity is not None or extra)]
+
+
+def softmax(scores: list[float]) -> list[float]:
+    top = max(scores)
+    exps = [math.exp(s - top) for s in scores]
+    total = sum(exps)
+    return [e / total for e in exps]
+
+
+def normalised(logprobs: list[float], how: str) -> float:
+    if not logprobs:
+        return float("-inf")
+    return sum(logprobs) / len(logprobs) if how == "mean" else sum(logprobs)
+
+
+@dataclass
+class _Hypothesis:
+    tasks: list[str] = field(default_factory=list)
+    confidence: list[float] = field(default_factory=list)
+    score: float = 0.0
+
+
+def search(request: AnticipationRequest, *, prefix: str, today: str, line: Callable[[str], str],
+           backend: Backend, order: bool, extra: bool, normalise: str = "mean", beam: int = 1,
+           ) -> tuple[list[str], list[float], int]:
+    """The anticipated tasks, their confidences, and the number of candidates scored.
+
+    ``prefix`` is the text that stays the same during a day, ``today`` today's part so far,
+    ``line(task_id)`` the text of one task in the list (its continuation)."""
+    beams = [_Hypothesis()]
+    scored = 0
+    for _ in range(request.horizon):
+        grown: list[_Hypothesis] = []
+        for h in beams:
+            options = candidates(request, h.tasks, order, extra)
+            if not options:
+                grown.append(h)  # nothing can come next: this answer is complete
+                continue
+            text = today + "".join(line(t) for t in h.tasks)
+            logprobs = backend(prefix, text, [line(t) for t in options])
+            if len(logprobs) != len(options):
+                raise AnticipationFailed(f"the backend scored {len(logprobs)} of {len(options)} candidates")
+            scored += len(options)
+            scores = [normalised(lp, normalise) for lp in logprobs]
+            probs = softmax(scores)
+            ranked = sorted(range(len(options)), key=lambda i: -scores[i])
+            for i in ranked[:beam]:
+                grown.append(_Hypothesis(h.tasks + [options[i]], h.confidence + [probs[i]], h.score + math.log(probs[i])))
+        beams = sorted(grown, key=lambda h: -h.score)[:beam]
+        if all(not candidates(request, h.tasks, order, extra) for h in beams):
+            break
+    best = beams[0]
+    if not best.tasks and request.horizon > 0:
+        raise AnticipationFailed("no task can come next (the candidate list is empty)")
+    return best.tasks, best.confidence, scored
