@@ -164,6 +164,73 @@ def episode(reg, domain, args) -> int:
     return 0
 
 
+def parse_sets(items: list[str]) -> dict:
+    import yaml
+
+    out = {}
+    for item in items:
+        key, _, value = item.partition("=")
+        out[key] = yaml.safe_load(value)
+    return out
+
+
+def routines(reg, domain, args) -> int:
+    """Next-task accuracy over seeded days, as an episode asks: after each task of the day
+    (routine {generator: paper, activities: 3}, seed s; two earlier days with history seed
+    s, as a sweep's repetition s-1 of configs/default.yaml has them), anticipate
+    ``--horizon`` (3) tasks and compare with what really comes next. ``next`` is the
+    share of anticipations whose first task is the true next one; ``all k`` the share of
+    positions i where the i-th anticipated task is the i-th true one (the episode's
+    ``anticipation_accuracy``)."""
+    lib = domain.tasks()
+    horizon = args.horizon or 3
+    first, last = (int(x) for x in args.days.split("-"))
+    setups = {"llm": {"model": args.model, "cache": args.cache, "examples": True, **parse_sets(args.set)}}
+    if not args.no_markov:
+        setups["markov"] = None
+    print(f"days {args.days}, horizon {horizon}, llm options {setups['llm']}", file=sys.stderr)
+    rows: dict[str, list] = {name: [] for name in setups}
+    seconds: list[float] = []
+    for name, opts in setups.items():
+        a = reg.build("anticipator", "llm", opts) if opts is not None else reg.build("anticipator", "markov", {})
+        for seed in range(first, last + 1):
+            day = domain.routine(activities=3, seed=seed)
+            history = domain.history(2, seed)
+            nxt = pos = pos_ok = 0
+            for k in range(1, len(day)):
+                req = AnticipationRequest(observed=day[:k], horizon=horizon, tasks=lib, history=history, seed=seed * 1000 + k)
+                started = time.perf_counter()
+                got = a.anticipate(req).tasks
+                if opts is not None:
+                    seconds.append(time.perf_counter() - started)
+                truth = day[k:k + horizon]
+                nxt += bool(got) and got[0] == truth[0]
+                pos += len(got)
+                pos_ok += sum(1 for i, t in enumerate(got) if i < len(truth) and truth[i] == t)
+            rows[name].append({"seed": seed, "anticipations": len(day) - 1, "next": nxt, "positions": pos, "correct": pos_ok})
+    lines = ["| day (seed) | anticipations | " + " | ".join(f"{n} next | {n} all k" for n in setups) + " |",
+             "|---|---|" + "---|---|" * len(setups)]
+    for i in range(last - first + 1):
+        cells = []
+        for n in setups:
+            r = rows[n][i]
+            cells += [f"{r['next'] / r['anticipations']:.2f}", f"{r['correct'] / max(1, r['positions']):.2f}"]
+        lines.append(f"| {first + i} | {rows[next(iter(setups))][i]['anticipations']} | " + " | ".join(cells) + " |")
+    total = []
+    for n in setups:
+        a_ = sum(r["anticipations"] for r in rows[n])
+        total += [f"**{sum(r['next'] for r in rows[n]) / a_:.3f}**",
+                  f"{sum(r['correct'] for r in rows[n]) / max(1, sum(r['positions'] for r in rows[n])):.3f}"]
+    lines.append(f"| all | {sum(r['anticipations'] for r in rows[next(iter(setups))])} | " + " | ".join(total) + " |")
+    print("\n".join(lines))
+    print(f"\nllm seconds per anticipation: median {statistics.median(seconds):.3f}, max {max(seconds):.3f} "
+          f"(the first of a day evaluates its prefix); load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"args": vars(args), "rows": rows, "seconds": seconds}, f, indent=2)
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--model", default="local/smollm2")
@@ -177,6 +244,9 @@ def main() -> int:
     ap.add_argument("--retries", type=int, default=2, help="the llm anticipator's re-asks (its default: 2)")
     ap.add_argument("--episode", action="store_true", help="latency over one day, as the pipeline asks")
     ap.add_argument("--scripted", action="store_true", help="with --replay: a scripted HTTP server as the model")
+    ap.add_argument("--routines", action="store_true", help="next-task accuracy over seeded days (--days)")
+    ap.add_argument("--days", default="1-10", help="with --routines: the seeds of the days, FIRST-LAST")
+    ap.add_argument("--set", action="append", default=[], help="an llm option, KEY=VALUE (YAML), repeatable")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
 
@@ -188,6 +258,8 @@ def main() -> int:
         return replay(reg, domain, args)
     if args.episode:
         return episode(reg, domain, args)
+    if args.routines:
+        return routines(reg, domain, args)
 
     items = cases(domain, args.prompts, args.seed, args.horizon)
     results: dict[str, dict] = {}

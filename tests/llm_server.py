@@ -4,7 +4,9 @@
 is a list of replies used in turn (the last one repeats) or a function of the request
 body returning a reply. A reply is a dict: ``content`` (the assistant's text), ``status``
 (HTTP status, default 200), ``delay`` (seconds before answering; a hanging server is a
-long delay), ``headers``, and ``body`` (a raw JSON body instead of a completion).
+long delay), ``trickle`` (seconds between the bytes of the answer: a server that keeps
+the connection alive without ever finishing in time), ``headers``, ``body`` (a raw JSON
+body instead of a completion) and ``raw`` (bytes sent as the body, as they are).
 
 The server records every request (body, headers, start and end time), so tests can
 count calls, see what was sent, and check that requests overlapped.
@@ -68,14 +70,21 @@ class ScriptedServer:
                         completion(reply.get("content", "")) if reply.get("status", 200) == 200
                         else {"error": {"message": reply.get("message", "scripted error"), "type": "scripted"}}
                     )
-                    data = json.dumps(payload).encode()
+                    data = reply["raw"] if "raw" in reply else json.dumps(payload).encode()
                     self.send_response(reply.get("status", 200))
                     self.send_header("content-type", "application/json")
                     self.send_header("content-length", str(len(data)))
                     for k, v in (reply.get("headers") or {}).items():
                         self.send_header(k, v)
                     self.end_headers()
-                    self.wfile.write(data)
+                    if reply.get("trickle"):
+                        for i in range(len(data)):
+                            if server._stop.wait(reply["trickle"]):
+                                break
+                            self.wfile.write(data[i:i + 1])
+                            self.wfile.flush()
+                    else:
+                        self.wfile.write(data)
                 except (BrokenPipeError, ConnectionResetError):
                     pass
                 finally:
@@ -110,6 +119,30 @@ class ScriptedServer:
         self._stop.set()
         self.httpd.shutdown()
         self.httpd.server_close()
+
+
+def echo_logprobs(prompt: str, logprob, model: str = "scripted") -> dict:
+    """A completions answer that echoes ``prompt`` with a log-probability per "token" (here:
+    each word with its leading space or line end), ``logprob(prompt_so_far, token)``, as
+    llama.cpp's server and vLLM return it for ``echo: true, logprobs: N``."""
+    import re
+
+    tokens = re.findall(r"\s*\S+|\s+", prompt)
+    offsets, values, at = [], [], 0
+    for i, tok in enumerate(tokens):
+        offsets.append(at)
+        values.append(None if i == 0 else logprob(prompt[:at], tok))
+        at += len(tok)
+    tokens.append(" x")
+    offsets.append(at)
+    values.append(-1.0)
+    return {
+        "id": "cmpl-test", "object": "text_completion", "created": int(time.time()), "model": model,
+        "choices": [{"index": 0, "text": prompt + " x", "finish_reason": "length",
+                     "logprobs": {"tokens": tokens, "token_logprobs": values, "text_offset": offsets,
+                                  "top_logprobs": None}}],
+        "usage": {"prompt_tokens": len(tokens) - 1, "completion_tokens": 1, "total_tokens": len(tokens)},
+    }
 
 
 def user_text(body: dict) -> str:
