@@ -13,8 +13,9 @@ left out, and a task that only ever ended a day is followed by a new day's first
 Like the paper's, it cannot recover from a wrong step: it may repeat tasks and drift away
 from the routine (its table 4: miss 0.413, 6.28 incorrect, 1.49 repeats per prompt). It
 keeps those repeats, unless ``drop_repeats: true``, which resamples (up to a bound) and
-counts what it dropped in ``Anticipation.repeats``. The matrix is counted once per task
-library and options, and cached in the process.
+counts what it dropped in ``Anticipation.repeats``. ``Anticipation.confidence`` holds the
+probability of each sampled transition. The matrix is counted once per task library and
+options, and cached in the process.
 """
 
 from __future__ import annotations
@@ -77,15 +78,22 @@ class Chain:
         """The next task sampled after ``task``. ``day_end="stop"`` may return ``END`` (days
         that ended with ``task``); ``"continue"`` leaves day ends out and, after a task that
         only ever ended a day, starts a new day (a task sampled from the days' first tasks)."""
+        return self.step(task, rng, day_end)[0]
+
+    def step(self, task: str | None, rng: random.Random, day_end: str = "stop") -> tuple[str, float]:
+        """:meth:`next`, with the probability of the transition it sampled."""
         row = self.counts[self.index[task]].tolist() if task in self.index else [0] * (len(self.ids) + 1)
         if day_end == "continue":
             row = row[:-1] + [0]
         if task is None or not any(row):
             weights = self.starts if (task is None or day_end == "continue") else None
             if weights is None or not weights.any():
-                return END
-            return rng.choices(self.ids, weights=weights.tolist())[0]
-        return rng.choices([*self.ids, END], weights=row)[0]
+                return END, 1.0
+            w = weights.tolist()
+            choice = rng.choices(range(len(self.ids)), weights=w)[0]
+            return self.ids[choice], w[choice] / sum(w)
+        choice = rng.choices(range(len(row)), weights=row)[0]
+        return ([*self.ids, END])[choice], row[choice] / sum(row)
 
 
 _chains: dict[str, Chain] = {}
@@ -129,20 +137,22 @@ class Markov:
         current = request.observed[-1] if request.observed else None
         seen = set(request.observed)
         out: list[str] = []
+        confidence: list[float] = []
         dropped = 0
         tries = 0
         while len(out) < request.horizon and tries < 20 * (request.horizon + 1):
             tries += 1
-            nxt = chain.next(current, rng, self.options.day_end)
+            nxt, p = chain.step(current, rng, self.options.day_end)
             if nxt == END:
                 break
             if self.options.drop_repeats and nxt in seen:
                 dropped += 1
                 continue
             out.append(nxt)
+            confidence.append(p)
             seen.add(nxt)
             current = nxt
-        return Anticipation(tasks=out, repeats=dropped, usage={"routines": self.options.routines})
+        return Anticipation(tasks=out, confidence=confidence, repeats=dropped, usage={"routines": self.options.routines})
 
 
 @hookimpl

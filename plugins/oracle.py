@@ -2,7 +2,8 @@
 
 It reads ``request.future`` (which only the pipeline fills, from the routine it is
 playing) and returns its first ``horizon`` tasks. It is the upper bound of anticipation
-and what the paper's planning experiments (H3) assume: the anticipated tasks are right.
+and what the paper's planning experiments (H3) assume: the anticipated tasks are right
+(each with confidence 1).
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ class Oracle:
     def anticipate(self, request: AnticipationRequest) -> Anticipation:
         if request.future is None:
             raise BadInput("the oracle anticipator needs the routine's true future, and this request has none")
-        return Anticipation(tasks=list(request.future[: request.horizon]))
+        tasks = list(request.future[: request.horizon])
+        return Anticipation(tasks=tasks, confidence=[1.0] * len(tasks))
 
 
 @hookimpl

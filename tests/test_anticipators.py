@@ -120,3 +120,29 @@ def test_markov_fills_the_horizon_unless_told_to_stop_at_day_end(library):
     stopping = registry().build("anticipator", "markov", {"day_end": "stop"})
     lengths = {len(stopping.anticipate(request.model_copy(update={"seed": s})).tasks) for s in range(30)}
     assert min(lengths) < 12  # some answers end with the day
+
+
+def test_oracle_is_certain(library):
+    day = generate_routine(library, activities=3, seed=4)
+    ans = registry().build("anticipator", "oracle", {}).anticipate(req(library, day[:2], horizon=3, future=day[2:]))
+    assert ans.confidence == [1.0, 1.0, 1.0]
+
+
+def test_markov_confidence_is_each_sampled_transitions_probability(library):
+    markov = registry().build("anticipator", "markov", {})
+    chain = markov.chain(library)
+    p = chain.probabilities()
+    starts = chain.starts / chain.starts.sum()
+    for s in range(6):
+        observed = [] if s % 3 == 0 else ["get_vegetable", "clean_vegetable"][: s % 3]
+        ans = markov.anticipate(req(library, observed, horizon=5, seed=s))
+        assert len(ans.confidence) == len(ans.tasks)
+        prev = observed[-1] if observed else None
+        for task, conf in zip(ans.tasks, ans.confidence):
+            if prev is None:
+                expected = starts[chain.index[task]]
+            else:
+                row = p[chain.index[prev], :-1]  # day_end: continue leaves the day's end out
+                expected = row[chain.index[task]] / row.sum() if row.sum() else starts[chain.index[task]]
+            assert conf == pytest.approx(expected)
+            prev = task

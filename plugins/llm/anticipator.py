@@ -49,6 +49,10 @@ class LLM:
             "mean", description="Scoring: a candidate's log-probability per token (mean) or in total (sum)."
         )
         beam: int = Field(1, ge=1, le=16, description="Scoring: partial answers kept per step (1: greedy).")
+        score_start: str = Field(
+            "", description="Scoring: text that starts the prompt, read with the model's special tokens (e.g. "
+            "SmolLM2's BOS <|im_start|>, which llama.cpp's server needs to align the echoed log-probabilities).",
+        )
         temperature: float = Field(0.0, ge=0)
         max_tokens: int | None = Field(None, ge=1, description="Default: enough for `horizon` ids.")
         timeout: float = Field(60.0, gt=0, description="Seconds per call: a deadline (docs/anticipators.md).")
@@ -165,14 +169,21 @@ class LLM:
 
     # --- scoring
 
-    def _score(self, request: AnticipationRequest, stats: generation.Stats) -> Anticipation:
+    def rank(self, request: AnticipationRequest) -> list[tuple[str, float]]:
+        """Scoring: the candidates for the next task with their probabilities, best first."""
+        self._setup()
+        ranked = scoring.step(request, [], **self._how(request, {"steps": 0, "cached": 0, "prompt_tokens": 0}))
+        return [(task, p) for task, _, p in ranked]
+
+    def _how(self, request: AnticipationRequest, counts: dict) -> dict[str, Any]:
         prefix, today = self.prompts.scoring(request)
+        return {"prefix": prefix, "today": today, "line": lambda t: self.prompts.line(request.tasks, t),
+                "backend": self._scorer(counts), "order": self.order, "extra": request.context is not None,
+                "normalise": self.options.normalise}
+
+    def _score(self, request: AnticipationRequest, stats: generation.Stats) -> Anticipation:
         counts = {"steps": 0, "cached": 0, "prompt_tokens": 0}
-        tasks, confidence, scored = scoring.search(
-            request, prefix=prefix, today=today, line=lambda t: self.prompts.line(request.tasks, t),
-            backend=self._scorer(counts), order=self.order, extra=request.context is not None,
-            normalise=self.options.normalise, beam=self.options.beam,
-        )
+        tasks, confidence, scored = scoring.search(request, beam=self.options.beam, **self._how(request, counts))
         usage = {"model": self.options.model, "mode": "score", "calls": counts["steps"],
                  "cached_calls": counts["cached"], "candidates": scored, "prompt_tokens": counts["prompt_tokens"],
                  "completion_tokens": 0, "cost": None if not self.local else 0.0,
@@ -185,7 +196,7 @@ class LLM:
         def backend(prefix: str, text: str, continuations: list[str]) -> list[list[float]]:
             counts["steps"] += 1
             key = Cache.key({"mode": SCORE_VERSION, "model": o.model, "api_base": o.api_base,
-                             "prefix": prefix, "text": text, "continuations": continuations})
+                             "start": o.score_start, "prefix": prefix, "text": text, "continuations": continuations})
 
             def fits(v: Any) -> bool:
                 lps = v.get("logprobs") if isinstance(v, dict) else None
@@ -202,7 +213,7 @@ class LLM:
             else:
                 out, tokens = [], 0
                 for c in continuations:
-                    lp, n = self.caller.logprobs(prefix + text + c, len(prefix + text))
+                    lp, n = self.caller.logprobs(o.score_start + prefix + text + c, len(c))
                     out.append(lp)
                     tokens += n
             counts["prompt_tokens"] += tokens
@@ -219,7 +230,8 @@ class LLM:
             sc = local.scorer(self.options.model[len(LOCAL_PREFIX):])
             before = len(sc.tokens)
             try:
-                out = sc.score(sc.tokenize(prefix, bos=True) + sc.tokenize(text), [sc.tokenize(c) for c in continuations])
+                start = sc.tokenize(self.options.score_start, special=True) if self.options.score_start else []
+                out = sc.score(start + sc.tokenize(prefix) + sc.tokenize(text), [sc.tokenize(c) for c in continuations])
             except local.Deadline:
                 raise AnticipationFailed(f"{self.options.model}: the {self.options.timeout:g} s deadline passed "
                                          "while the local model was scoring") from None

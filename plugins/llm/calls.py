@@ -197,19 +197,20 @@ class Caller:
 
     # --- the prompt's log-probabilities from a completions endpoint
 
-    def logprobs(self, prompt: str, start: int) -> tuple[list[float], int]:
-        """The log-probabilities of the tokens of ``prompt[start:]`` given what comes before,
-        and the prompt's token count, from ``api_base``/completions (``echo`` + ``logprobs``)."""
+    def logprobs(self, prompt: str, scored: int) -> tuple[list[float], int]:
+        """The log-probabilities of the tokens of the last ``scored`` characters of ``prompt``
+        given what comes before, and the prompt's token count, from ``api_base``/completions
+        (``echo`` + ``logprobs``)."""
         box: dict[str, Any] = {}
 
         def attempt() -> Call:
-            box["out"] = self._logprobs_once(prompt, start)
+            box["out"] = self._logprobs_once(prompt, scored)
             return Call(text="")
 
         self.retrying(attempt)
         return box["out"]
 
-    def _logprobs_once(self, prompt: str, start: int) -> tuple[list[float], int]:
+    def _logprobs_once(self, prompt: str, scored: int) -> tuple[list[float], int]:
         import httpx
 
         o = self.o
@@ -246,22 +247,36 @@ class Caller:
             raise self.fail(f"HTTP {status} from {url}: {text[:200]}")
         try:
             choice = json.loads(text)["choices"][0]
-            lp = choice["logprobs"]
-            tokens, offsets = lp["token_logprobs"], lp["text_offset"]
-            if not isinstance(tokens, list) or not isinstance(offsets, list) or len(tokens) != len(offsets):
-                raise TypeError("token_logprobs and text_offset differ")
-        except (ValueError, KeyError, IndexError, TypeError) as exc:
-            raise self.fail(f"the server returned no log-probabilities of the prompt (completions with echo and "
-                            f"logprobs; {type(exc).__name__}: {exc}); use mode: generate with this server") from None
-        out = []
-        for value, offset in zip(tokens, offsets):
-            if start <= offset < len(prompt):
-                if not isinstance(value, (int, float)):
-                    raise self.fail(f"the server gave no log-probability for a prompt token at offset {offset}")
-                out.append(float(value))
-        if not out:
-            raise self.fail("the server's log-probabilities do not cover the scored text (echo ignored?)")
-        return out, sum(1 for o_ in offsets if o_ < len(prompt))
+            return _prompt_logprobs(choice, prompt, scored)
+        except (ValueError, KeyError, IndexError, TypeError, AttributeError) as exc:
+            raise self.fail(f"the server returned no log-probabilities of the prompt (completions with echo "
+                            f"and logprobs: {exc}); use mode: generate with this server") from None
+
+
+def _prompt_logprobs(choice: dict, prompt: str, scored: int) -> tuple[list[float], int]:
+    """The echoed log-probabilities of the prompt's last ``scored`` characters. Offsets are
+    counted back from the prompt's end, where the completion starts: servers count them in
+    their own detokenised text, which may lack a leading special token."""
+    lp = choice["logprobs"]
+    values, offsets, tokens = lp["token_logprobs"], lp["text_offset"], lp.get("tokens")
+    if not isinstance(values, list) or not isinstance(offsets, list) or len(values) != len(offsets) or not values:
+        raise TypeError("token_logprobs and text_offset are missing or differ")
+    full = choice.get("text")
+    completion = len(full) - len(prompt) if isinstance(full, str) and full.startswith(prompt) else 0
+    if isinstance(tokens, list) and len(tokens) == len(offsets) and all(isinstance(t, str) for t in tokens):
+        end = offsets[-1] + len(tokens[-1]) - completion  # the prompt's end, in the server's offsets
+    else:
+        end = len(prompt)
+    start = end - scored
+    out = []
+    for value, offset in zip(values, offsets):
+        if start <= offset < end:
+            if not isinstance(value, (int, float)):
+                raise TypeError(f"no log-probability for the prompt token at offset {offset}")
+            out.append(float(value))
+    if not out:
+        raise ValueError("the log-probabilities do not cover the scored text (was echo ignored?)")
+    return out, sum(1 for offset in offsets if offset < end)
 
 
 def _float(value: Any) -> float | None:

@@ -335,8 +335,8 @@ class Scorer:
         self.tokens: list[int] = []  # what sequence 0 holds
         self.last: Any = None  # log-probabilities after the last token of sequence 0
 
-    def tokenize(self, text: str, bos: bool = False) -> list[int]:
-        return self.llm.tokenize(text.encode("utf-8"), add_bos=bos, special=False)
+    def tokenize(self, text: str, special: bool = False) -> list[int]:
+        return self.llm.tokenize(text.encode("utf-8"), add_bos=False, special=special)
 
     def _decode(self, entries: list[tuple[int, int, int, bool]]) -> None:
         """One llama_decode of (token, position, sequence, wants logits) entries."""

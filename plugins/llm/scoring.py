@@ -62,35 +62,43 @@ class _Hypothesis:
     score: float = 0.0
 
 
-def search(request: AnticipationRequest, *, prefix: str, today: str, line: Callable[[str], str],
-           backend: Backend, order: bool, extra: bool, normalise: str = "mean", beam: int = 1,
-           ) -> tuple[list[str], list[float], int]:
+def step(request: AnticipationRequest, chosen: list[str], *, prefix: str, today: str, line: Callable[[str], str],
+         backend: Backend, order: bool, extra: bool, normalise: str = "mean") -> list[tuple[str, float, float]]:
+    """The candidates after ``chosen``, each with its score and probability (the softmax of
+    the scores over the candidates), best first; empty when nothing can come next."""
+    options = candidates(request, chosen, order, extra)
+    if not options:
+        return []
+    text = today + "".join(line(t) for t in chosen)
+    logprobs = backend(prefix, text, [line(t) for t in options])
+    if len(logprobs) != len(options):
+        raise AnticipationFailed(f"the backend scored {len(logprobs)} of {len(options)} candidates")
+    scores = [normalised(lp, normalise) for lp in logprobs]
+    probs = softmax(scores)
+    return sorted(zip(options, scores, probs), key=lambda x: -x[1])
+
+
+def search(request: AnticipationRequest, *, beam: int = 1, **how) -> tuple[list[str], list[float], int]:
     """The anticipated tasks, their confidences, and the number of candidates scored.
 
-    ``prefix`` is the text that stays the same during a day, ``today`` today's part so far,
-    ``line(task_id)`` the text of one task in the list (its continuation)."""
+    ``how`` is :func:`step`'s: ``prefix`` the text that stays the same during a day,
+    ``today`` today's part so far, ``line(task_id)`` the text of one task in the list (its
+    continuation), the ``backend``, ``order``, ``extra`` and ``normalise``."""
     beams = [_Hypothesis()]
     scored = 0
     for _ in range(request.horizon):
         grown: list[_Hypothesis] = []
         for h in beams:
-            options = candidates(request, h.tasks, order, extra)
-            if not options:
+            ranked = step(request, h.tasks, **how)
+            if not ranked:
                 grown.append(h)  # nothing can come next: this answer is complete
                 continue
-            text = today + "".join(line(t) for t in h.tasks)
-            logprobs = backend(prefix, text, [line(t) for t in options])
-            if len(logprobs) != len(options):
-                raise AnticipationFailed(f"the backend scored {len(logprobs)} of {len(options)} candidates")
-            scored += len(options)
-            scores = [normalised(lp, normalise) for lp in logprobs]
-            probs = softmax(scores)
-            ranked = sorted(range(len(options)), key=lambda i: -scores[i])
-            for i in ranked[:beam]:
-                grown.append(_Hypothesis(h.tasks + [options[i]], h.confidence + [probs[i]], h.score + math.log(probs[i])))
-        beams = sorted(grown, key=lambda h: -h.score)[:beam]
-        if all(not candidates(request, h.tasks, order, extra) for h in beams):
+            scored += len(ranked)
+            for task, _, p in ranked[:beam]:
+                grown.append(_Hypothesis(h.tasks + [task], h.confidence + [p], h.score + math.log(max(p, 1e-300))))
+        if grown == beams:
             break
+        beams = sorted(grown, key=lambda h: -h.score)[:beam]
     best = beams[0]
     if not best.tasks and request.horizon > 0:
         raise AnticipationFailed("no task can come next (the candidate list is empty)")
