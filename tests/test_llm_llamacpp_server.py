@@ -1,5 +1,7 @@
 """The llm anticipator over real HTTP against llama.cpp's own OpenAI-compatible server,
-serving the local SmolLM2 model (the [local] extra with llama-cpp-python's server parts)."""
+serving the local SmolLM2 model (the [local] extra with llama-cpp-python's server parts):
+generating JSON, and scoring through the completions endpoint (echo + logprobs), which
+ranks the candidates as the in-process model does."""
 
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ import pytest
 from aa_framework import AnticipationRequest
 from aa_framework.registry import registry
 from aa_plugins.llm import allowed_next
+from aa_plugins.llm.local import model_path
 from llm_server import small_library
 
 pytestmark = [
@@ -39,13 +42,12 @@ def free_port() -> int:
 
 @pytest.fixture(scope="module")
 def server():
-    from aa_plugins.local_model import model_path
-
     port = free_port()
     env = {**os.environ, "OMP_WAIT_POLICY": "PASSIVE"}
     proc = subprocess.Popen(
         [sys.executable, "-m", "llama_cpp.server", "--model", model_path("smollm2"), "--host", "127.0.0.1",
-         "--port", str(port), "--n_ctx", "4096", "--n_threads", "1", "--model_alias", "smollm2"],
+         "--port", str(port), "--n_ctx", "2048", "--n_threads", "1", "--model_alias", "smollm2",
+         "--logits_all", "true"],  # the prompt's log-probabilities, for scoring
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, start_new_session=True,
     )
     url = f"http://127.0.0.1:{port}/v1"
@@ -86,3 +88,25 @@ def test_anticipates_in_order_through_llama_cpp_server(server, tmp_path, monkeyp
     assert answer.usage["calls"] >= 1 and answer.usage["prompt_tokens"] > 0
     # the key went to the server, not into the cache
     assert all("sk-local-not-checked" not in p.read_text(errors="replace") for p in tmp_path.rglob("*") if p.is_file())
+
+
+# SmolLM2 adds no BOS token, and llama-cpp-python's server then shifts the echoed
+# log-probabilities by one token: the prompt starts with the BOS token's text instead.
+BOS = "<|im_start|>"
+
+
+@pytest.mark.parametrize("observed", [["get_vegetable", "collect_dirty_dishes"], ["get_vegetable", "clean_vegetable"]])
+def test_scoring_over_http_ranks_as_in_process(server, tmp_path, observed):
+    request = AnticipationRequest(
+        observed=observed, horizon=2, tasks=LIB,
+        history=[["get_vegetable", "clean_vegetable", "collect_dirty_dishes", "cut_vegetable", "load_dishwasher"]] * 2,
+    )
+    common = {"mode": "score", "constrain": "order", "score_start": BOS, "cache": False, "timeout": 300}
+    over_http = registry().build("anticipator", "llm", {"model": "openai/smollm2", "api_base": server, **common})
+    in_process = registry().build("anticipator", "llm", {"model": "local/smollm2", **common})
+    remote, here = over_http.rank(request), in_process.rank(request)
+    assert [t for t, _ in remote] == [t for t, _ in here]
+    for (_, p), (_, q) in zip(remote, here):
+        assert p == pytest.approx(q, abs=0.02)
+    a, b = over_http.anticipate(request), in_process.anticipate(request)
+    assert a.tasks == b.tasks and a.usage["mode"] == "score"
