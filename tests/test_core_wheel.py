@@ -36,6 +36,10 @@ def test_wheel_ships_the_data(wheel):
         "aa_domains/household/tasks.yaml",
         "aa_domains/household/scenes/default.yaml",
         "aa_plugins/prompts/user.txt",
+        "aa_plugins/prompts/score.txt",
+        "aa_plugins/llm/__init__.py",
+        "aa_plugins/llm/scoring.py",
+        "aa_plugins/llm/local.py",
         "aa_plugins/household.py",
         "aa_framework/cli/__init__.py",
     ):
@@ -43,6 +47,7 @@ def test_wheel_ships_the_data(wheel):
     entry_points = next(n for n in names if n.endswith("entry_points.txt"))
     text = zipfile.ZipFile(wheel).read(entry_points).decode()
     assert "[aa_framework]" in text and "household = aa_plugins.household" in text
+    assert "llm = aa_plugins.llm" in text
 
 
 def test_installed_wheel_runs_outside_the_checkout(wheel, tmp_path):
@@ -53,7 +58,8 @@ def test_installed_wheel_runs_outside_the_checkout(wheel, tmp_path):
     )
     assert install.returncode == 0, install.stderr
     where = subprocess.run(
-        [str(python), "-c", "import aa_domains.household, aa_framework; print(aa_domains.household.__file__); print(aa_framework.__file__)"],
+        [str(python), "-c", "import aa_domains.household, aa_framework, aa_plugins.llm.scoring; "
+         "print(aa_domains.household.__file__); print(aa_framework.__file__); print(aa_plugins.llm.scoring.__file__)"],
         capture_output=True, text=True, cwd=tmp_path,
     )
     assert str(ROOT) not in where.stdout and str(tmp_path / "venv") in where.stdout, where.stdout
