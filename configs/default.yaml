@@ -16,9 +16,9 @@ history: {days: 2, seed: 1}
 anticipator:
   plugin: llm
   horizon: 3
-  model: local/smollm2
-  examples: true
-  constrain: order        # the small model may only pick tasks that can come next
+  model: local/smollm2    # mode auto: scored, the tasks that can come next ranked by likelihood
+  examples: true          # two example days before the earlier days
+  constrain: order        # the candidates: each activity's next task
   fallback: markov        # used, and recorded, when the model's answer is unusable
 
 planner:

@@ -309,6 +309,6 @@ def test_provider_configs_build_the_default_pipeline(provider, monkeypatch):
     setup = build(cfg)
     assert setup.anticipator.options.model.split("/")[0] in ("openai", "anthropic", "azure", "ollama", "hosted_vllm")
     differs = {k for k, v in cfg.anticipator.options.items() if default.anticipator.options.get(k) != v}
-    assert differs <= {"model", "api_base", "api_key_env", "api_version"}
+    assert differs <= {"model", "api_base", "api_key_env", "api_version", "mode"}
     mine = cfg.model_dump(exclude={"anticipator", "output", "source"})
     assert mine == default.model_dump(exclude={"anticipator", "output", "source"})

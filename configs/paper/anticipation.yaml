@@ -29,6 +29,6 @@ experiment:
   workers: 1                               # one process holds the local model; raise for remote APIs
   sweep:
     anticipator:
-      - {plugin: llm, model: local/smollm2, examples: false}   # the paper's "without context"
-      - {plugin: llm, model: local/smollm2, examples: true}    # the paper's "with context" (two worked examples)
+      - {plugin: llm, model: local/smollm2, examples: false}   # the paper's "without context" (scored: mode auto)
+      - {plugin: llm, model: local/smollm2, examples: true}    # the paper's "with context" (two example days)
       - {plugin: markov, routines: 100}                        # first-order chain over 100 sampled days

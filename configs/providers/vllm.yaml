@@ -1,5 +1,6 @@
 # The pipeline of configs/default.yaml with the anticipator on a vLLM OpenAI-compatible server.
-# Only the model string, the server and the key variable differ from the default.
+# Only the model string, the server, the key variable and the mode (scored: vLLM echoes the
+# prompt's log-probabilities) differ from the default.
 #
 #   vllm serve meta-llama/Llama-3.1-8B-Instruct --port 8000; export VLLM_API_KEY=...  (or any value if the server has none)
 #   aa run configs/providers/vllm.yaml
@@ -17,6 +18,7 @@ anticipator:
   model: hosted_vllm/meta-llama/Llama-3.1-8B-Instruct
   api_base: http://localhost:8000/v1
   api_key_env: VLLM_API_KEY
+  mode: score             # vLLM's completions endpoint returns the prompt's log-probabilities (echo)
   examples: true
   constrain: order        # as the default; `--set anticipator.constrain=none` for the paper's plain prompt
   fallback: markov        # used, and recorded, when the model's answer is unusable
