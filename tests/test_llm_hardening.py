@@ -58,6 +58,7 @@ def anticipation_config(folder: Path, server: ScriptedServer, **llm) -> Path:
     return path
 
 
+@pytest.mark.slow  # runs aa
 @pytest.mark.parametrize("case", ["provider variable, 401", "api_key_env, 400 (BadRequestError)"])
 def test_a_key_that_the_server_repeats_reaches_no_file_and_no_stream(case, tmp_path, aa):
     status = 401 if case.startswith("provider") else 400
@@ -75,6 +76,7 @@ def test_a_key_that_the_server_repeats_reaches_no_file_and_no_stream(case, tmp_p
     assert KEY not in out.stdout + out.stderr
 
 
+@pytest.mark.slow  # runs aa
 def test_a_key_in_the_model_answer_is_not_stored(tmp_path, aa):
     answer = json.dumps({"tasks": ["clean_vegetable", f"the key is {KEY}", "cut_vegetable"]})
     with ScriptedServer([{"content": answer}]) as srv:
@@ -154,6 +156,7 @@ def test_a_cache_entry_of_the_wrong_shape_is_fetched_again_and_replaced(bad, tmp
 # ---------------------------------------------------------------------------- deadlines
 
 
+@pytest.mark.slow  # waits for two deadlines
 def test_a_trickling_server_is_cut_off_at_the_deadline(tmp_path):
     body = json.dumps({"choices": [{"index": 0, "message": {"role": "assistant", "content": '{"tasks": []}'}}]})
     # one byte every 0.2 s: the whole answer would take over 20 s, each byte well within 2 s
@@ -175,6 +178,7 @@ def test_a_trickling_server_is_cut_off_when_scoring(tmp_path):
         assert time.perf_counter() - started < 15
 
 
+@pytest.mark.slow
 @pytest.mark.local_llm
 @pytest.mark.skipif(not HAVE_LOCAL, reason="needs the [local] extra: pip install 'aa-framework[local]'")
 @pytest.mark.parametrize("mode", ["score", "generate"])

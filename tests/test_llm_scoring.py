@@ -47,6 +47,7 @@ def test_candidates_are_the_closed_set_or_each_activitys_next_task():
 # ---------------------------------------------------------------------------- the real local model
 
 
+@pytest.mark.slow
 @pytest.mark.local_llm
 @pytest.mark.skipif(not HAVE_LOCAL, reason="needs the [local] extra")
 @pytest.mark.parametrize("observed", [1, 3, 5, 8])
@@ -62,6 +63,7 @@ def test_a_repeating_routine_ranks_its_next_task_first(observed, tmp_path):
     assert answer.confidence[0] == pytest.approx(ranked[0][1], abs=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.local_llm
 @pytest.mark.skipif(not HAVE_LOCAL, reason="needs the [local] extra")
 def test_scores_are_cached_and_replayed(tmp_path):
@@ -73,6 +75,7 @@ def test_scores_are_cached_and_replayed(tmp_path):
     assert other.usage["cached_calls"] == 3
 
 
+@pytest.mark.slow
 @pytest.mark.local_llm
 @pytest.mark.skipif(not HAVE_LOCAL, reason="needs the [local] extra")
 def test_beam_search_keeps_order_and_confidence(tmp_path):
