@@ -121,6 +121,7 @@ def _seeds(trial, per_trial: int) -> list[int]:
 def _answer_record(ans: Anticipation, fallback: str | None) -> dict[str, Any]:
     return {
         "predicted": list(ans.tasks),
+        "confidence": ans.confidence,
         "hallucinated": len(ans.hallucinated),
         "hallucinated_names": list(ans.hallucinated),
         "dropped_repeats": ans.repeats,

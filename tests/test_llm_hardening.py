@@ -72,6 +72,8 @@ def test_a_key_that_the_server_repeats_reaches_no_file_and_no_stream(case, tmp_p
     record = json.loads((tmp_path / "out" / "results.jsonl").read_text().splitlines()[0])
     fallback = record["experiments"][0]["fallback"]
     assert "llm gave up" in fallback and "***" in fallback
+    confidence = record["experiments"][0]["confidence"]  # markov's, recorded with its answer
+    assert len(confidence) == len(record["experiments"][0]["predicted"]) and all(0 < c <= 1 for c in confidence)
     assert KEY not in everything_written(tmp_path)
     assert KEY not in out.stdout + out.stderr
 
