@@ -8,6 +8,7 @@ calls through :mod:`.calls` (or :mod:`.local` in process).
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -98,7 +99,7 @@ class LLM:
                            "that returns the prompt's log-probabilities); use mode: generate otherwise")
         self.prompts = LLMPrompts(o.prompt_dir, {n: getattr(o, f"{n}_template") for n in TEMPLATES}, o.examples)
         self.cache = Cache((o.cache_dir or default_cache_dir()) if o.cache else None)
-        if o.api_key_env and not __import__("os").environ.get(o.api_key_env):
+        if o.api_key_env and not os.environ.get(o.api_key_env):
             raise BadInput(f"api_key_env names {o.api_key_env}, which is not set in the environment")
         self.caller = Caller(o)
         self._setup_done = False

@@ -8,7 +8,6 @@ without log-probabilities use this mode.
 
 from __future__ import annotations
 
-import json
 import time
 from typing import Any
 
