@@ -48,7 +48,7 @@ def test_the_order_of_sets_matters(default):
     data, _ = resolved(default, "anticipator=oracle", "anticipator.horizon=6")
     assert data["anticipator"]["horizon"] == 6
     data, _ = resolved(default, "anticipator=markov", "anticipator=llm")  # llm's options went with markov
-    assert data["anticipator"]["model"] == "local/smollm2" and data["anticipator"]["examples"] is False
+    assert data["anticipator"]["model"] == "local/gemma3" and data["anticipator"]["examples"] is False
 
 
 def test_a_section_keeps_a_fallback_switched_off(tmp_path):

@@ -36,7 +36,7 @@ class LLM:
     class Options(BaseModel):
         model_config = ConfigDict(extra="forbid")
 
-        model: str = Field("local/smollm2", description="A litellm model string.")
+        model: str = Field("local/gemma3", description="A litellm model string.")
         api_base: str | None = Field(None, description="Server URL, e.g. http://localhost:8000/v1.")
         api_version: str | None = Field(None, description="Azure's API version.")
         api_key_env: str | None = Field(
