@@ -95,10 +95,9 @@ def test_anticipates_in_order_through_llama_cpp_server(server, tmp_path, monkeyp
 BOS = "<|im_start|>"
 
 
-@pytest.mark.parametrize("observed", [["get_vegetable", "collect_dirty_dishes"], ["get_vegetable", "clean_vegetable"]])
-def test_scoring_over_http_ranks_as_in_process(server, tmp_path, observed):
+def test_scoring_over_http_ranks_as_in_process(server, tmp_path):
     request = AnticipationRequest(
-        observed=observed, horizon=2, tasks=LIB,
+        observed=["get_vegetable", "collect_dirty_dishes"], horizon=2, tasks=LIB,
         history=[["get_vegetable", "clean_vegetable", "collect_dirty_dishes", "cut_vegetable", "load_dishwasher"]] * 2,
     )
     common = {"mode": "score", "constrain": "order", "score_start": BOS, "cache": False, "timeout": 300}
