@@ -155,3 +155,14 @@ def test_nothing_to_anticipate_and_no_candidates(tmp_path):
         done = AnticipationRequest(observed=LIB.ids(), horizon=2, tasks=LIB)
         assert llm.anticipate(done).tasks == []
     assert json.dumps(with_context.confidence) == "[1.0]"
+
+
+def test_a_gguf_file_that_is_missing_or_not_a_model_is_bad_input(tmp_path):
+    from aa_framework import BadInput
+
+    with pytest.raises(BadInput, match="local model file not found"):
+        registry().build("anticipator", "llm", {"model": f"local/{tmp_path}/none.gguf"})
+    fake = tmp_path / "fake.gguf"
+    fake.write_text("this is not a model")
+    with pytest.raises(BadInput, match="not a GGUF model file"):
+        registry().build("anticipator", "llm", {"model": f"local/{fake}"})
