@@ -12,15 +12,26 @@ from __future__ import annotations
 import difflib
 import hashlib
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any, Iterable, Literal, get_args, get_origin
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from .errors import BadInput
-from .yamlio import load_yaml, where
+from .yamlio import YAMLLimit, load_yaml, parse_yaml, where
+
+# Upper bounds of the numbers a config may hold (checked at validation, before a run starts).
+MAX_TIME_LIMIT = 86_400.0  # seconds per planner call: a day
+MAX_HORIZON = 100  # anticipated tasks (the paper: up to 6)
+MAX_DAYS = 365  # earlier days of history (each one is a routine in every prompt)
+MAX_ACTIVITIES = 1_000  # activities a day interleaves (the domain's library bounds it further)
+MAX_REPLANS = 1_000
+MAX_WORKERS = 1_024
+MAX_REPETITIONS = 100_000
+MAX_TRIALS = 100_000  # repetitions x sweep cells
+MAX_UTILITY = 1e9  # soft-goal utility; planners add these up in integers
 
 
 class Section(BaseModel):
@@ -41,7 +52,7 @@ class PluginSection(BaseModel):
 
 class AnticipatorSection(PluginSection):
     plugin: str = "oracle"
-    horizon: int = Field(3, ge=0, description="How many tasks to anticipate (0: myopic).")
+    horizon: int = Field(3, ge=0, le=MAX_HORIZON, description="How many tasks to anticipate (0: myopic).")
     fallback: str | None = Field(
         "markov", description="Anticipator used when this one fails (None: fail the episode)."
     )
@@ -49,7 +60,7 @@ class AnticipatorSection(PluginSection):
 
 class PlannerSection(PluginSection):
     plugin: str = "fast-downward"
-    time_limit: float = Field(30.0, gt=0, description="Seconds per planner call, enforced from outside.")
+    time_limit: float = Field(30.0, gt=0, le=MAX_TIME_LIMIT, description="Seconds per planner call, enforced from outside.")
     time_limit_per_task: bool = Field(
         False, description="Multiply time_limit by the number of tasks planned jointly (the paper: 30 s x (k+1))."
     )
@@ -81,15 +92,15 @@ class DomainFiles(Section):
 
 class RoutineSpec(Section):
     generator: str = Field("paper", description="How today's routine is made.")
-    activities: int | None = Field(3, ge=1, description="How many activities are interleaved.")
+    activities: int | None = Field(3, ge=1, le=MAX_ACTIVITIES, description="How many activities are interleaved.")
     seed: int = 1
     tasks: list[str] | None = Field(None, description="An explicit routine (task ids); overrides the generator.")
 
 
 class HistorySpec(Section):
-    days: int = Field(2, ge=0, description="Earlier days' routines given to the anticipator.")
+    days: int = Field(2, ge=0, le=MAX_DAYS, description="Earlier days' routines given to the anticipator.")
     seed: int = 1
-    activities: int | None = Field(None, ge=1, description="Activities per earlier day (None: all).")
+    activities: int | None = Field(None, ge=1, le=MAX_ACTIVITIES, description="Activities per earlier day (None: all).")
 
 
 class Interruption(Section):
@@ -107,18 +118,36 @@ class EpisodeSection(Section):
     anticipated_goals: Literal["hard", "soft"] = Field(
         "hard", description="soft: anticipated tasks may be dropped by the planner."
     )
-    soft_utility: float = Field(1000.0, gt=0, description="Utility of one anticipated task as a soft goal.")
-    max_replans: int = Field(5, ge=0, description="Replans after execution failures, per task.")
+    soft_utility: float = Field(1000.0, gt=0, le=MAX_UTILITY, description="Utility of one anticipated task as a soft goal.")
+    max_replans: int = Field(5, ge=0, le=MAX_REPLANS, description="Replans after execution failures, per task.")
     failure_probability: float = Field(0.0, ge=0, le=1, description="Chance that a step fails (noise).")
 
 
 class ExperimentSection(Section):
     kind: Literal["episodes", "anticipation", "context"] = "episodes"
-    repetitions: int = Field(1, ge=1, description="Paired repetitions: cells share scenes, routines, prompts.")
+    repetitions: int = Field(1, ge=1, le=MAX_REPETITIONS,
+                             description="Paired repetitions: cells share scenes, routines, prompts.")
     sweep: dict[str, list[Any]] = Field(default_factory=dict, description="Dotted config key -> values.")
-    workers: int = Field(1, ge=1, description="Trials run at once.")
+    workers: int = Field(1, ge=1, le=MAX_WORKERS, description="Trials run at once.")
     runner: RunnerSection = Field(default_factory=RunnerSection)
     options: dict[str, Any] = Field(default_factory=dict, description="Kind-specific settings.")
+
+    @field_validator("sweep")
+    @classmethod
+    def _values_given(cls, sweep: dict[str, list[Any]]) -> dict[str, list[Any]]:
+        for key, values in sweep.items():
+            if not key.strip() or not all(part.strip() for part in key.split(".")):
+                raise ValueError(f"{key!r} is no dotted config key")
+            if not values:
+                raise ValueError(f"{key!r} has no values (an empty list would make no trial)")
+        return sweep
+
+    @model_validator(mode="after")
+    def _bounded(self) -> "ExperimentSection":
+        trials = self.repetitions * math.prod(len(v) for v in self.sweep.values())
+        if trials > MAX_TRIALS:
+            raise ValueError(f"{trials:,} trials (repetitions x sweep cells); the limit is {MAX_TRIALS:,}")
+        return self
 
 
 class Config(Section):
@@ -202,8 +231,10 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     if not key.strip() or "" in key.strip().split("."):
         raise BadInput(f"--set wants KEY=VALUE, got {text!r}")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else ""
-    except yaml.YAMLError:
+        value = parse_yaml(raw, f"--set {key.strip()}") if raw.strip() else ""
+    except YAMLLimit:
+        raise
+    except BadInput:  # not YAML: the text itself
         value = raw
     keys = key.strip().split(".")
     if keys[:2] == ["experiment", "sweep"] and len(keys) > 3:  # a sweep's keys are dotted themselves
@@ -338,6 +369,17 @@ def apply_override(data: dict, text: str) -> str | None:
 # --------------------------------------------------------------------------- validation and errors
 
 
+def _not_finite(data: Any, path: tuple = ()) -> tuple | None:
+    """The key path of the first number in ``data`` that is not finite (``.inf``, ``.nan``)."""
+    if isinstance(data, float) and not math.isfinite(data):
+        return path
+    items = data.items() if isinstance(data, dict) else enumerate(data) if isinstance(data, list) else ()
+    for k, v in items:
+        if (found := _not_finite(v, (*path, k))) is not None:
+            return found
+    return None
+
+
 def validate_config(data: Any, source: str | None = None, overrides: list[str] | tuple[str, ...] = ()) -> Config:
     """``data`` (a config as a mapping) validated into a :class:`Config`. ``overrides`` are
     the ``--set`` texts already applied to ``data``: errors in the keys they set are blamed
@@ -348,6 +390,13 @@ def validate_config(data: Any, source: str | None = None, overrides: list[str] |
         raise BadInput("a config is a YAML mapping of keys", source)
     data = _normalise(dict(data))
     given = [(tuple(parse_override(t)[0]), t) for t in overrides]
+    if (bad := _not_finite(data)) is not None:
+        # plugin options too: a limit of .inf or .nan is no limit (and breaks timers)
+        value = data
+        for k in bad:
+            value = value[k]
+        raise BadInput(f"{'.'.join(map(str, bad))}: a finite number is needed (got {value})",
+                       blame(given, bad) or (where(source, bad) if source else None))
     try:
         cfg = Config.model_validate(data)
     except ValidationError as exc:
