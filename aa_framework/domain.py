@@ -23,7 +23,7 @@ from pydantic import ValidationError
 
 from .errors import BadInput
 from .model import PlanningProblem, Scene, SoftGoal, State, Task, TaskLibrary, atom
-from .pddl import DomainInfo, read_domain, read_problem, read_text, write_problem
+from .pddl import DomainInfo, read_domain, read_problem, read_text, same_domain, write_problem
 from .yamlio import load_yaml, where
 
 
@@ -225,6 +225,7 @@ class PddlPairDomain(Domain):
         self._pddl = read_text(self.domain_file, "domain file")
         self._problem_text = read_text(self.problem_file, "problem file")
         self._info = read_problem(self._problem_text, str(self.problem_file))
+        same_domain(read_domain(self._pddl, str(self.domain_file)), self._info, str(self.problem_file))
         self.name = self._info.name
         self.folder = self.domain_file.parent
 

@@ -218,10 +218,18 @@ def write_problem(
 
 
 def read_text(path: str | Path, what: str = "file") -> str:
-    p = Path(path)
-    if not p.is_file():
-        raise BadInput(f"{what} not found: {p}")
-    return p.read_text()
+    """A PDDL file's text; :class:`BadInput` when it is missing, unreadable or not UTF-8."""
+    from .yamlio import read_utf8
+
+    return read_utf8(path, what)
+
+
+def same_domain(domain: DomainInfo, problem: ProblemInfo, where: str = "problem.pddl") -> None:
+    """:class:`BadInput` when the problem is for another domain than the one given (Fast
+    Downward's translator would fail on it with a log that does not say so)."""
+    if problem.domain != domain.name and "unknown" not in (problem.domain, domain.name):  # unknown: not given
+        raise BadInput(f"this problem is for domain {problem.domain!r}, but the domain file defines {domain.name!r}",
+                       where)
 
 
 # ----------------------------------------------------------------------------- checking a pair
@@ -326,6 +334,7 @@ def check_pair(domain_text: str, problem_text: str, domain_where: str = "domain.
             for key in (":precondition", ":effect"):
                 _check_formula(keyed(item, key), info, known, domain_text, domain_where, f"action {item[1]}")
     prob = read_problem(problem_text, problem_where)
+    same_domain(info, prob, problem_where)
     objects = {**info.constants, **prob.objects}
     left_out: list[tuple[str, str]] = []
     kept: list[str] = []

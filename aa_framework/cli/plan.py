@@ -3,11 +3,20 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import click
 
 from ..errors import RunError
+
+
+def _seconds(ctx: click.Context, param: click.Parameter, value: float) -> float:
+    from ..config import MAX_TIME_LIMIT
+
+    if not (math.isfinite(value) and 0 < value <= MAX_TIME_LIMIT):
+        raise click.BadParameter(f"seconds, more than 0 and at most {MAX_TIME_LIMIT:g}; not {value:g}")
+    return value
 
 
 @click.command("plan")
@@ -16,7 +25,8 @@ from ..errors import RunError
 @click.option("--planner", "planner", default="fast-downward", show_default=True, help="A registered planner.")
 @click.option("--config", "config", default=None,
               help="The planner's configuration, e.g. seq-sat-lama-2011, lama-first, seq-opt-lmcut.")
-@click.option("--time-limit", type=float, default=30.0, show_default=True, help="Seconds, enforced from outside.")
+@click.option("--time-limit", type=float, default=30.0, show_default=True, callback=_seconds,
+              help="Seconds (more than 0, at most a day), enforced from outside.")
 @click.option("--validator", type=click.Choice(["own", "unified-planning"]), default="own", show_default=True,
               help="Replay the plan in the project's own simulator, or in unified-planning's as well "
                    "(slower to start: seconds).")
