@@ -302,9 +302,29 @@ def _runs_md(runs: list[dict]) -> list[str]:
     return lines + [""]
 
 
-def summarise(records: list[dict], cfg: Any = None, info: dict | None = None) -> tuple[dict, str]:
+def _robust(fn: Callable[[list[dict]], Any], recs: list[dict], what: str, warnings: list[str] | None) -> Any:
+    """``fn(recs)``; when a record breaks it (a hand-edited or foreign line), that record
+    is left out with a warning instead of the whole report failing."""
+    try:
+        return fn(recs)
+    except Exception:  # noqa: BLE001 - find the records at fault
+        pass
+    good = []
+    for r in recs:
+        try:
+            fn([r])
+            good.append(r)
+        except Exception as exc:  # noqa: BLE001
+            if warnings is not None:
+                warnings.append(f"record {r.get('key')!r} left out of the {what}: {type(exc).__name__}: {exc}")
+    return fn(good)
+
+
+def summarise(records: list[dict], cfg: Any = None, info: dict | None = None,
+              warnings: list[str] | None = None) -> tuple[dict, str]:
     """``(summary, markdown)`` for all records, grouped by experiment kind. ``info`` is the
-    folder's own record (:func:`aa_framework.runfolder.load`): config, runs, versions."""
+    folder's own record (:func:`aa_framework.runfolder.load`): config, runs, versions.
+    Records a summary cannot read are left out, each with a line in ``warnings``."""
     records = latest(records)
     by_kind: dict[str, list[dict]] = defaultdict(list)
     for r in records:
@@ -319,12 +339,12 @@ def summarise(records: list[dict], cfg: Any = None, info: dict | None = None) ->
         fn = summarisers.get(kind)
         if fn is None:
             continue
-        data, md = fn(recs)
+        data, md = _robust(fn, recs, f"{kind} summary", warnings)
         summary["kinds"][kind] = data
         parts += [f"## {kind}", "", md]
         if kind == "episodes" and len(recs) <= DETAILED:
-            parts += ["### each episode", "", episode_table(recs)]
-    summary["table"] = table_rows(records, summary)
+            parts += ["### each episode", "", _robust(episode_table, recs, "table of episodes", warnings)]
+    summary["table"] = _robust(lambda rs: table_rows(rs, summary), records, "results table", warnings)
     summary = json.loads(json.dumps(summary, default=str))
     images = [name for name, _ in plots_for(summary)]
     if _first_episode(records) is not None:
@@ -371,24 +391,32 @@ def draw_timeline(record: dict, info: dict, path: str | Path) -> Path:
     return timeline.draw(rows, path, title)
 
 
-def rebuild(folder: str | Path, cfg: Any = None) -> list[Path]:
+def rebuild(folder: str | Path, cfg: Any = None, warnings: list[str] | None = None) -> list[Path]:
     """Rewrite ``summary.json``, ``summary.md`` and the plots of a results folder from its
-    ``results.jsonl`` (and its ``config.yaml`` and ``run.json``); returns the files written."""
+    ``results.jsonl`` (and its ``config.yaml`` and ``run.json``); returns the files written.
+    What could not be read (bad lines, records a summary cannot use) is skipped, a line
+    each in ``warnings``."""
     from .runfolder import load
 
     store = ResultStore(folder)
     info = load(store.folder)
     records = store.records()
-    summary, markdown = summarise(records, cfg, info)
+    notes: list[str] = []
+    summary, markdown = summarise(records, cfg, info, notes)
     store.write_summary(summary, markdown)
     written = [store.folder / "summary.json", store.folder / "summary.md"]
     for name, draw in plots_for(summary):
-        path = store.folder / name
+        path = store.output(name)
         draw(summary, path)
         written.append(path)
     first = _first_episode(latest(records))
     if first is not None:
-        written.append(draw_timeline(first, info, store.folder / TIMELINE))
+        try:
+            written.append(draw_timeline(first, info, store.output(TIMELINE)))
+        except Exception as exc:  # noqa: BLE001 - a record the timeline cannot draw
+            notes.append(f"record {first.get('key')!r} has no timeline: {type(exc).__name__}: {exc}")
+    if warnings is not None:
+        warnings += [w for w in dict.fromkeys(store.warnings + notes) if w not in warnings]
     return written
 
 
