@@ -422,6 +422,7 @@ def summarise_episodes(records: list[dict]) -> tuple[dict, str]:
         row = {
             "group": group, "horizon": h, "trials": len(recs),
             "ok": len(eps),
+            "failed": sum(1 for e in every if e.get("status") == "failed"),  # some tasks not done
             "plan_length": _mean(e.get("plan_length") for e in eps),
             "execution_time": _mean(e.get("execution_time") for e in eps),
             "planning_time": _mean(e.get("planning_time") for e in eps),
@@ -446,7 +447,9 @@ def summarise_episodes(records: list[dict]) -> tuple[dict, str]:
             f"{_fmt(row['ratio_execution_time'])} | {_fmt(row['ratio_plan_length'])} | {row['paired'] if h else ''} | "
             f"{_fmt(row.get('paper_plan_length'))} | {_fmt(row.get('paper_execution_time'))} |"
         )
-    lines += ["", "Means over the episodes that did every task (ok). "
+    failed = sum(row["failed"] for row in rows)
+    lines += ["", *([f"{failed} episode(s) did some of their tasks and not others (status failed)."] if failed else []),
+              "Means over the episodes that did every task (ok). "
               "Ratios: each trial against its own myopic run (paired by repetition; pairs where either run "
               "failed a task are left out), then averaged. "
               f"The paper's Fig. 5: {PAPER_FIG_5}."]

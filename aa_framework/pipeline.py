@@ -5,9 +5,16 @@ A plain config is one trial: today's episode, anticipating, and (with ``compare:
 sweeps config keys over paired repetitions: for a given repetition every cell sees
 the same scene, routine, history and seeds, so cells can be compared trial by trial.
 
-Trials run through a runner plugin (``local`` processes by default, ``ray`` for a
-cluster). Each finished trial is appended to ``results.jsonl`` at once, so a killed run
-loses nothing and a rerun in the same folder picks up where it stopped.
+Before anything runs, every cell of the sweep is built (its plugins, their options, the
+domain, its routine and history): bad input in any cell stops the run with exit status
+2 before the first trial. Trials run through a runner plugin (``local`` processes by
+default, ``ray`` for a cluster), with the results folder locked against a second run.
+Each finished trial is appended to ``results.jsonl`` at once, so a killed run loses
+nothing and a rerun in the same folder picks up where it stopped.
+
+A trial *fails* (``errors.jsonl``, retried by the next run, exit status 1) when it raised,
+or when one of its episodes stopped on an error or did none of its tasks. An episode that
+did some of its tasks is a result (``status: failed``), summarised with the others.
 """
 
 from __future__ import annotations
@@ -22,10 +29,11 @@ from pathlib import Path
 from typing import Any, Callable, Iterator
 
 from . import __version__, experiments
-from .config import Config, ExperimentSection, set_key, validate_config
+from .config import MAX_WORKERS, Config, ExperimentSection, set_key, validate_config
 from .errors import AAError, BadInput
 from .results import ResultStore, git_commit
 from .setup import Setup, setup_of
+from .yamlio import where
 
 
 @dataclass
@@ -82,6 +90,40 @@ def expand(cfg: Config) -> list[Trial]:
                       cfg.seed + rep, exp.options, cfg.overrides)
             )
     return trials
+
+
+def _cell_error(trial: Trial, exc: AAError) -> BadInput:
+    if not trial.cell:
+        return exc if isinstance(exc, BadInput) else BadInput(exc.message, exc.where)
+    return BadInput(f"experiment cell {experiments.cell_name(trial.cell)}: {exc.message}", exc.where)
+
+
+def check(trials: list[Trial]) -> list[BadInput]:
+    """The bad input of every sweep cell, found by building it: its plugins and their
+    options, its domain and scene, its routine and history (the first repetition of each
+    cell; the others differ only in seeds). An empty list when every cell is sound."""
+    problems: list[BadInput] = []
+    kinds = trial_kinds()
+    for t in trials:
+        if t.repetition != 0:
+            continue
+        try:
+            if t.kind not in kinds:
+                raise BadInput(f"unknown experiment kind {t.kind!r} (known: {', '.join(kinds)})")
+            setup = setup_for(t)
+            cfg = setup.config
+            spec = cfg.routine_spec()
+            made = [("history", lambda: setup.domain.history(cfg.history.days, cfg.history.seed, cfg.history.activities))]
+            if t.kind == "episodes" and not spec.tasks:
+                made.insert(0, ("routine", lambda: setup.domain.routine(spec.activities, spec.seed, spec.generator)))
+            for section, make in made:
+                try:
+                    make()
+                except BadInput as exc:
+                    raise BadInput(exc.message, exc.where or where(t.source, (section,))) from None
+        except AAError as exc:
+            problems.append(_cell_error(t, exc))
+    return problems
 
 
 # --------------------------------------------------------------------------- trials
@@ -154,9 +196,29 @@ def run_trial(trial: Trial | dict, progress: Callable | None = None) -> dict[str
     except Exception as exc:  # a trial's bug must not take the sweep down
         record["error"] = f"{type(exc).__name__}: {exc}"
         record["traceback"] = traceback.format_exc(limit=8)
+    if "error" not in record and (why := failure(record)):
+        record["error"] = why
+        record["error_kind"] = "EpisodeFailed"
     record["started"] = started
     record["seconds"] = round(time.time() - started, 3)
     return record
+
+
+def failure(record: dict[str, Any]) -> str | None:
+    """Why a trial's record is a failure rather than a result, or None: one of its
+    episodes stopped on an error, or did none of its tasks (an episode that did some is a
+    result with ``status: failed``)."""
+    for mode in ("anticipating", "myopic"):
+        ep = record.get(mode)
+        if not isinstance(ep, dict):
+            continue
+        if ep.get("status") == "error":
+            return f"the {mode} episode stopped: {ep.get('error')}"
+        if ep.get("tasks_total") and not ep.get("tasks_done"):
+            first = next((t for t in ep.get("tasks") or [] if t.get("error")), None)
+            why = f"; task {first['task']}: {first['error']}" if first else ""
+            return f"the {mode} episode did none of its {ep['tasks_total']} task(s){why}"
+    return None
 
 
 # --------------------------------------------------------------------------- the run
@@ -171,6 +233,8 @@ class RunOutcome:
     failed: list[dict]
     summary: dict[str, Any]
     interrupted: bool = False
+    with_failed_tasks: int = 0  # finished trials with an episode of status `failed`
+    warnings: list[str] = field(default_factory=list)  # what reading the folder found wrong
 
 
 def _inline(trials: list[Trial], progress: Callable | None) -> Iterator[dict]:
@@ -188,46 +252,61 @@ def run(
 ) -> RunOutcome:
     """Run (or resume) every trial of ``cfg`` into ``folder``, then summarise. A folder that
     holds trials of another config is refused (:mod:`aa_framework.runfolder`); ``fresh``
-    first removes what an earlier run wrote there."""
+    first removes what an earlier run wrote there.
+
+    Bad input (any sweep cell's, the folder's) is a :class:`BadInput` before anything
+    runs; so is a folder another run holds (:class:`aa_framework.results.FolderInUse`):
+    everything below happens under the folder's lock."""
     from . import runfolder
     from .report import rebuild
 
     out = Path(folder) if folder else cfg.resolve(cfg.output)
     trials = expand(cfg)
-    # build once here so that bad input fails fast, before any trial runs
+    if problems := check(trials):  # every cell, before any trial runs
+        raise problems[0]
     first = setup_for(trials[0])
-    if fresh:
-        runfolder.start_afresh(out)
-    folder_config = runfolder.check(out, cfg, [t.key for t in trials], first.registry)
-    store = ResultStore(out)
-    done = store.done()
-    todo = [t for t in trials if t.key not in done]
     exp = cfg.experiment or ExperimentSection()
     n_workers = workers or exp.workers
-    cells = [setup_for(t) for t in trials if t.repetition == trials[0].repetition]  # for their versions
-    runfolder.begin(out, cfg, folder_config, cells, n_workers, len(trials), len(todo))
-    if n_workers <= 1 and exp.runner.plugin == "local" and not exp.runner.options:
-        results = _inline(todo, progress)
-    else:
-        runner = setup_for(trials[0]).registry.build("runner", exp.runner.plugin, {**exp.runner.options, "workers": n_workers})
-        results = runner.map(run_trial, [t.as_dict() for t in todo])
+    if not 1 <= n_workers <= MAX_WORKERS:
+        raise BadInput(f"workers: 1 to {MAX_WORKERS}, not {n_workers}")
+    store = ResultStore(out)
+    with store.lock():
+        if fresh:
+            runfolder.start_afresh(out)
+        folder_config = runfolder.check(out, cfg, [t.key for t in trials], first.registry)
+        done = store.done()
+        todo = [t for t in trials if t.key not in done]
+        cells = [setup_for(t) for t in trials if t.repetition == trials[0].repetition]  # for their versions
+        runfolder.begin(out, cfg, folder_config, cells, n_workers, len(trials), len(todo))
+        if n_workers <= 1 and exp.runner.plugin == "local" and not exp.runner.options:
+            results = _inline(todo, progress)
+        else:
+            runner = first.registry.build("runner", exp.runner.plugin, {**exp.runner.options, "workers": n_workers})
+            results = runner.map(run_trial, [t.as_dict() for t in todo])
 
-    failed: list[dict] = []
-    finished = 0
-    interrupted = False
-    try:
-        for record in results:
-            if "error" in record:
-                store.append_error(record)
-                failed.append(record)
-            else:
-                store.append(record)
-                finished += 1
-            if on_trial:
-                on_trial(record, finished + len(failed), len(todo))
-    except KeyboardInterrupt:
-        interrupted = True
-    runfolder.end(out, finished, len(failed), interrupted)
-    rebuild(out, cfg)  # summary.json, summary.md and the plots
+        failed: list[dict] = []
+        finished = with_failed_tasks = 0
+        interrupted = False
+        try:
+            for record in results:
+                if "error" in record:
+                    store.append_error(record)
+                    failed.append(record)
+                else:
+                    store.append(record)
+                    finished += 1
+                    with_failed_tasks += record.get("status") == "failed"
+                if on_trial:
+                    on_trial(record, finished + len(failed), len(todo))
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            close = getattr(results, "close", None)
+            if close:  # stop the runner's workers now, not when the generator is collected
+                close()
+        runfolder.end(out, finished, len(failed), interrupted)
+        warnings = list(store.warnings)
+        rebuild(out, cfg, warnings)  # summary.json, summary.md and the plots
     summary = json.loads((out / "summary.json").read_text())
-    return RunOutcome(out, len(trials), len(trials) - len(todo), finished, failed, summary, interrupted)
+    return RunOutcome(out, len(trials), len(trials) - len(todo), finished, failed, summary, interrupted,
+                      with_failed_tasks, warnings)

@@ -22,7 +22,8 @@ def _interactive() -> bool:
 @click.option("-o", "--output", "output", type=click.Path(file_okay=False, path_type=Path),
               help="Results folder (default: the config's `output`, relative to the config file).")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help=SET_HELP)
-@click.option("-j", "--workers", type=int, default=None, help="Trials at once (default: experiment.workers).")
+@click.option("-j", "--workers", type=click.IntRange(1, 1024), default=None,  # 1024: config.MAX_WORKERS
+              help="Trials at once, 1 to 1024 (default: experiment.workers).")
 @click.option("--fresh", is_flag=True,
               help="Start the folder afresh: first delete what earlier runs wrote there (results, summaries, plots).")
 @click.option("--dry-run", is_flag=True,
@@ -41,7 +42,12 @@ def command(config: Path, output: Path | None, overrides: tuple[str, ...], worke
     finishes), DIR/summary.json, DIR/summary.md, the plots, and DIR/config.yaml and
     DIR/run.json (the resolved config, the overrides, versions, machine). Running again
     into the same DIR resumes: finished trials are skipped, nothing is repeated. A DIR that
-    holds trials of another config is refused (exit status 2): use --fresh or -o.
+    holds trials of another config is refused (exit status 2): use --fresh or -o. One run
+    at a time writes to a DIR.
+
+    Exit status 0 when every trial finished, 1 when a trial failed (it raised, or an
+    episode did none of its tasks; see DIR/errors.jsonl) or the run was interrupted, 2 for
+    bad input in any sweep cell, a DIR that cannot be written, or one another run is using.
 
     \b
     Examples:
@@ -65,13 +71,17 @@ def command(config: Path, output: Path | None, overrides: tuple[str, ...], worke
             step_cb = progress.interactive_step(cfg)
             workers = 1  # a person answers one episode at a time
         outcome = pipeline.run(cfg, output, workers=workers, on_trial=progress.trial, progress=step_cb, fresh=fresh)
+    for warning in outcome.warnings:
+        click.echo(f"warning: {warning}", err=True)
     rows = outcome.summary.get("table", [])
-    line = (f"{outcome.finished} trial(s) finished, {outcome.skipped} already done, "
+    partly = f" ({outcome.with_failed_tasks} with tasks not done)" if outcome.with_failed_tasks else ""
+    line = (f"{outcome.finished} trial(s) finished{partly}, {outcome.skipped} already done, "
             f"{len(outcome.failed)} failed -> {outcome.folder}/summary.md")
     if as_json:
         click.echo(json.dumps({
             "folder": str(outcome.folder), "trials": outcome.total, "finished": outcome.finished,
             "skipped": outcome.skipped, "failed": len(outcome.failed), "interrupted": outcome.interrupted,
+            "with_failed_tasks": outcome.with_failed_tasks, "warnings": outcome.warnings,
             "summary": str(outcome.folder / "summary.md"), "table": rows,
         }, indent=2, default=str))
     else:
