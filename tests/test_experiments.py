@@ -25,6 +25,8 @@ from aa_framework import pipeline, report
 from aa_framework.config import load_config
 from aa_framework.metrics import anticipation_scores, mean_scores
 from aa_framework.results import ResultStore
+from gate import KEY_ENV, Gate, llm_episodes, wait_for
+from llm_server import ScriptedServer
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -259,55 +261,57 @@ def test_planning_sweep_pairs_ratios_with_the_myopic_cell(tmp_path):
 # --------------------------------------------------------------------------- kill and resume
 
 
-def _start(cfg: Path, *args: str) -> subprocess.Popen:
+def _start(cfg: Path, *args: str, env: dict | None = None) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "aa_framework", "run", str(cfg), "-q", *args],
-        cwd=ROOT, env={**os.environ, "CI": "1"}, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        start_new_session=True,
+        cwd=ROOT, env={**os.environ, "CI": "1", **(env or {})}, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, start_new_session=True,
     )
 
 
-def _wait_for_records(path: Path, n: int, proc: subprocess.Popen, timeout: float = 240) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if path.exists() and len(path.read_text().splitlines()) >= n:
-            return
-        if proc.poll() is not None:
-            pytest.fail(f"the run ended before {n} records: {proc.stderr.read()[-2000:]}")
-        time.sleep(0.05)
-    pytest.fail(f"no {n} records after {timeout} s")
+def _lines(path: Path) -> int:
+    return len(path.read_text().splitlines()) if path.exists() else 0
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("how", ["kill -9 the whole run", "ctrl-c with two workers"])
 def test_a_killed_sweep_resumes_without_losing_or_repeating(tmp_path, how):
-    data = json.loads(json.dumps(PLANNING))
-    data["experiment"]["repetitions"] = 3  # 6 trials
-    cfg = write(tmp_path, data)
+    """The run is stopped at a point the test controls: the scripted server answers two
+    anticipations and holds the next ones, so exactly two trials can finish and the run
+    is blocked (each worker in a request) when the signal comes."""
+    workers = 2 if "two" in how else 1
+    env = {KEY_ENV: "sk-test"}
     results = tmp_path / "out" / "results.jsonl"
-    workers = ["-j", "2"] if "two" in how else []
-    proc = _start(cfg, *workers)
-    _wait_for_records(results, 2, proc)
-    if "kill" in how:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait(timeout=30)
-    else:
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-        assert proc.returncode == 1 and "interrupted" in err, err
-    before = records(tmp_path / "out")
-    assert 2 <= len(before) < 6
-    again = subprocess.run(
-        [sys.executable, "-m", "aa_framework", "run", str(cfg), "-q"],
-        cwd=ROOT, env={**os.environ, "CI": "1"}, capture_output=True, text=True, timeout=600,
-    )
+    gate = Gate(answered=2)
+    with ScriptedServer(gate) as srv:
+        try:
+            cfg = write(tmp_path, llm_episodes(srv.url))
+            proc = _start(cfg, "-j", str(workers), env=env)
+            alive = lambda: proc.poll() is None  # noqa: E731
+            wait_for(lambda: _lines(results) == 2, "two records", alive)
+            wait_for(lambda: gate.seen == 2 + workers, "every worker waiting on the server", alive)
+            if "kill" in how:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(timeout=60)
+            else:
+                proc.send_signal(signal.SIGINT)
+                _, err = proc.communicate(timeout=120)
+                assert proc.returncode == 1 and "interrupted" in err, err
+            before = records(tmp_path / "out")
+            assert len(before) == 2 and not (tmp_path / "out" / "errors.jsonl").exists()
+        finally:
+            gate.release()
+        again = subprocess.run(
+            [sys.executable, "-m", "aa_framework", "run", str(cfg), "-q", "-j", str(workers)],
+            cwd=ROOT, env={**os.environ, "CI": "1", **env}, capture_output=True, text=True, timeout=600,
+        )
     assert again.returncode == 0, again.stderr[-2000:]
-    assert f"{len(before)} already done" in again.stdout
+    assert "4 trial(s) finished, 2 already done, 0 failed" in again.stdout
     after = records(tmp_path / "out")
-    assert len(after) == 6
     keys = [r["key"] for r in after]
-    assert len(set(keys)) == 6 and set(keys) == {t.key for t in pipeline.expand(load_config(cfg))}
-    assert after[: len(before)] == before  # what was there is kept as it was
+    assert len(keys) == 6 and set(keys) == {t.key for t in pipeline.expand(load_config(cfg))}
+    assert after[:2] == before  # what was there is kept as it was
+    assert all(r["anticipating"]["status"] == "ok" for r in after)
 
 
 # --------------------------------------------------------------------------- reports
