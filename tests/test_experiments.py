@@ -156,16 +156,24 @@ def test_anticipation_sweep_on_ray(tmp_path):
     check_anticipation_records(records(tmp_path / "out"), reps=3, per_trial=2)
 
 
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
 @pytest.mark.slow
 def test_ray_runner_joins_a_running_cluster(tmp_path):
     pytest.importorskip("ray", reason="the ray runner needs the [ray] extra (pip install 'aa-framework[ray]')")
     ray_bin = Path(sys.executable).parent / "ray"
     env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0", "CI": "1"}
-    port = "6391"
+    # free ports, not Ray's defaults: another test session on this machine may run a head too
+    port, agent_port = (str(_free_port()) for _ in range(2))
     temp = tempfile.mkdtemp(prefix="aaray", dir="/tmp")  # Ray's socket paths must stay short
     # a head node of our own, in its own process group, stopped by that group's id
     head = subprocess.Popen(
         [str(ray_bin), "start", "--head", "--block", f"--port={port}", "--num-cpus=2",
+         f"--dashboard-agent-listen-port={agent_port}",
          "--include-dashboard=false", f"--temp-dir={temp}"],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, start_new_session=True,
     )
