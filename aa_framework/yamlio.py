@@ -116,7 +116,10 @@ def read_utf8(path: str | Path, what: str = "file") -> str:
     p = Path(path)
     if not p.is_file():
         raise BadInput(f"{what} not found: {p}")
-    data = p.read_bytes()
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise BadInput(f"cannot read {what} {p}: {exc.strerror or type(exc).__name__}") from None
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
