@@ -271,6 +271,8 @@ def run(
         raise BadInput(f"workers: 1 to {MAX_WORKERS}, not {n_workers}")
     store = ResultStore(out)
     with store.lock():
+        for name in runfolder.WRITTEN:  # a folder where a file of ours belongs is set aside
+            store.output(name)
         if fresh:
             runfolder.start_afresh(out)
         folder_config = runfolder.check(out, cfg, [t.key for t in trials], first.registry)

@@ -32,7 +32,7 @@ import yaml
 from . import __version__
 from .config import PLUGIN_SECTIONS, Config, _get, set_key, validate_config
 from .errors import BadInput
-from .results import git_commit, scrub
+from .results import ResultStore, git_commit, scrub
 
 CONFIG = "config.yaml"
 RUN = "run.json"
@@ -148,9 +148,11 @@ def load(folder: str | Path) -> dict[str, Any]:
         info = json.loads((folder / RUN).read_text())
     except (OSError, ValueError):
         pass
+    if not isinstance(info, dict):
+        info = {}
     try:
         info["resolved"] = yaml.safe_load((folder / CONFIG).read_text())
-    except (OSError, yaml.YAMLError):
+    except (OSError, ValueError, yaml.YAMLError):  # ValueError: not UTF-8
         pass
     return info
 
@@ -174,19 +176,9 @@ def cell_config(info: dict[str, Any], record: dict[str, Any]) -> Config | None:
 
 def read(folder: str | Path) -> list[dict[str, Any]]:
     """The records of the folder's ``results.jsonl``, read without writing anything (a
-    line cut short by a killed process is skipped)."""
-    path = Path(folder) / "results.jsonl"
-    out: list[dict[str, Any]] = []
-    if not path.is_file():
-        return out
-    for line in path.read_text().splitlines():
-        try:
-            record = json.loads(line)
-        except ValueError:
-            continue
-        if isinstance(record, dict):
-            out.append(record)
-    return out
+    line cut short by a killed process, and lines that are no trial's record, are skipped:
+    :meth:`aa_framework.results.ResultStore.records`)."""
+    return ResultStore(folder, create=False).records()
 
 
 def done_keys(folder: str | Path) -> set[str]:

@@ -64,6 +64,7 @@ def keys(path: Path) -> list[str]:
 # --------------------------------------------------------------------------- failed runs exit 1
 
 
+@pytest.mark.slow
 def test_a_trial_whose_episode_did_no_task_fails_the_run(tmp_path):
     cfg = write(tmp_path, {**TINY, "domain": {"domain": str(PDDL / "kitchen-domain.pddl"),
                                               "problem": str(PDDL / "kitchen-unsolvable.pddl")},
@@ -82,6 +83,7 @@ def test_a_trial_whose_episode_did_no_task_fails_the_run(tmp_path):
     assert len(lines_of(out / "errors.jsonl")) == 2 and lines_of(out / "results.jsonl") == []
 
 
+@pytest.mark.slow
 def test_an_episode_with_some_tasks_not_done_is_a_result(tmp_path):
     world = tmp_path / "world"
     shutil.copytree(WORLD, world)
@@ -141,6 +143,7 @@ def _interactive_run(cfg: Path) -> tuple[subprocess.Popen, list[str]]:
     return proc, err
 
 
+@pytest.mark.slow
 def test_a_second_run_on_a_folder_in_use_says_so_and_exits_2(tmp_path):
     cfg = write(tmp_path, {**TINY, "routine": {"tasks": ["get_vegetable", "clean_vegetable"]},
                            "experiment": {"repetitions": 2}})
@@ -162,6 +165,7 @@ def test_a_second_run_on_a_folder_in_use_says_so_and_exits_2(tmp_path):
     assert len(keys(tmp_path / "out" / "results.jsonl")) == 2
 
 
+@pytest.mark.slow
 def test_the_lock_of_a_killed_run_does_not_block(tmp_path):
     cfg = write(tmp_path, TINY)
     first, _ = _interactive_run(cfg)
@@ -177,6 +181,7 @@ def test_the_lock_of_a_killed_run_does_not_block(tmp_path):
 # --------------------------------------------------------------------------- every sweep cell
 
 
+@pytest.mark.slow
 def test_every_sweep_cell_is_validated_before_anything_runs(tmp_path):
     cfg = write(tmp_path, TINY)
     sweep = "experiment.sweep={planner.config: [lama-first, bogus-alias, lama-sat-typo], anticipator.horizon: [0, 1]}"
@@ -269,6 +274,7 @@ def test_bad_input_is_exit_2_with_one_error_line(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_pddl_that_cannot_be_used_is_exit_2(tmp_path):
     domain = PDDL / "kitchen-domain.pddl"
     latin1 = tmp_path / "p.pddl"
@@ -301,6 +307,7 @@ def _unwritable(tmp_path: Path) -> Path:
     return Path("/sys/fs")  # root may not create files in sysfs either
 
 
+@pytest.mark.slow
 def test_an_output_folder_that_cannot_be_used_is_exit_2(tmp_path):
     cfg = write(tmp_path, TINY)
     (tmp_path / "a-file").write_text("x")
@@ -322,6 +329,7 @@ def test_an_output_folder_that_cannot_be_used_is_exit_2(tmp_path):
 BAD_LINES = [b"[1, 2, 3]", b'{"key": "x\xff"}', b"not json at all", b'{"no": "key"}', b'"a string"']
 
 
+@pytest.mark.slow
 def test_bad_results_lines_are_set_aside_on_resume_and_skipped_by_report(tmp_path):
     cfg = write(tmp_path, {**TINY, "experiment": {"repetitions": 2}})
     out = tmp_path / "out"
@@ -351,23 +359,27 @@ def test_bad_results_lines_are_set_aside_on_resume_and_skipped_by_report(tmp_pat
     assert quiet.returncode == 0 and "warning:" not in quiet.stderr and "2 already done" in quiet.stdout
 
 
+@pytest.mark.slow
 def test_a_folder_in_a_results_file_place(tmp_path):
     cfg = write(tmp_path, TINY)
     out = tmp_path / "out"
     (out / "results.jsonl").mkdir(parents=True)
     (out / "results.jsonl" / "inside").write_text("kept")
     (out / "summary.json").mkdir()
+    (out / "run.json").mkdir()
     line = one_error(run_aa("report", str(out)))
     assert "results.jsonl is not a file" in line
     run = run_aa("run", str(cfg), "-q")
     assert run.returncode == 0, run.stderr
     assert "results.jsonl is not a file; renamed to results.jsonl.set-aside" in run.stderr
     assert "summary.json is not a file; renamed to summary.json.set-aside" in run.stderr
+    assert "run.json is not a file; renamed to run.json.set-aside" in run.stderr
     assert (out / "results.jsonl.set-aside" / "inside").read_text() == "kept"
     assert len(keys(out / "results.jsonl")) == 1 and (out / "summary.json").is_file()
     assert run_aa("report", str(out)).returncode == 0
 
 
+@pytest.mark.slow
 def test_a_record_a_summary_cannot_read_is_left_out_of_the_report(tmp_path):
     cfg = write(tmp_path, TINY)
     out = tmp_path / "out"

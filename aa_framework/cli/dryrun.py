@@ -14,12 +14,14 @@ def show(cfg, output: Path | None, fresh: bool, as_json: bool) -> None:
     folder has it already. A folder that ``aa run`` would refuse is refused here too."""
     from .. import runfolder
     from ..experiments import cell_name
-    from ..pipeline import expand, setup_for
+    from ..pipeline import check, expand, setup_for
     from ..results import scrub
 
     folder = Path(output) if output else cfg.resolve(cfg.output)
     trials = expand(cfg)
-    setup = setup_for(trials[0])  # bad plugins or options fail here, as in a run
+    if problems := check(trials):  # bad plugins or options in any cell fail here, as in a run
+        raise problems[0]
+    setup = setup_for(trials[0])
     keys = [t.key for t in trials]
     if fresh:
         done: set[str] = set()
