@@ -160,6 +160,8 @@ def read_problem(text: str, where: str = "problem.pddl") -> ProblemInfo:
         if isinstance(item, list) and item[:1] == ["="] and len(item) == 3:
             key = item[1] if isinstance(item[1], list) else [item[1]]
             numeric[atom(key)] = float(item[2])
+        elif isinstance(item, list) and item[:1] == ["not"]:
+            continue  # a negative initial literal: false anyway in the closed world (FD accepts it too)
         elif isinstance(item, list) and item:
             init.append(atom([str(x) for x in item]))
     goal_expr = _section(expr, ":goal")

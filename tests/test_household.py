@@ -1,7 +1,7 @@
 """The household domain: its PDDL, task library, scenes and routine generator.
 
-Plans come from Fast Downward's own driver (the one up-fast-downward bundles, with
-lama-first) and every plan is validated with unified-planning's sequential simulator
+Plans come from Fast Downward's own driver (the one up-fast-downward bundles, with greedy
+search on FF and unit costs) and every plan is validated with unified-planning's sequential simulator
 (aa_framework.planning.validate), which also recomputes its cost.
 """
 
@@ -21,9 +21,13 @@ from aa_framework import BadInput, FolderDomain, PlanStep, State, Task, TaskLibr
 from aa_framework.planning import parse_plan, validate
 from aa_framework.registry import registry
 from aa_framework.routines import generate_routine
-from aa_framework.simulation import World
+from aa_framework.simulation import StepError, World
 from aa_framework.pddl import parse_sexpr
 
+# greedy search on FF with unit costs: the first phase of the fast-downward plugin's default
+# strategy (lama-first's landmarks lose their way on the six activities at once, laundry's
+# placed-dirty goals among them: no plan in 60 s)
+UNIT_FF = "let(hff, eval_modify_costs(ff(), cost_type=one), lazy_greedy([hff], preferred=[hff], cost_type=one))"
 FD = str(importlib.resources.files("up_fast_downward").joinpath("downward/fast-downward.py"))
 
 
@@ -32,14 +36,16 @@ def household():
     return registry().build("domain", "household", {})
 
 
-def fd_plan(problem) -> list[PlanStep]:
-    """Fast Downward's lama-first plan (its own driver, in a subprocess)."""
+def fd_plan(problem, search: str | None = None) -> list[PlanStep]:
+    """Fast Downward's lama-first plan, or the first plan of the given search string (its own
+    driver, in a subprocess)."""
     with tempfile.TemporaryDirectory() as tmp:
         Path(tmp, "domain.pddl").write_text(problem.domain)
         Path(tmp, "problem.pddl").write_text(problem.problem)
         run = subprocess.run(
             [sys.executable, FD, "--overall-time-limit", "60s", "--plan-file", "plan",
-             "--alias", "lama-first", "domain.pddl", "problem.pddl"],
+             *(["--alias", "lama-first"] if search is None else []), "domain.pddl", "problem.pddl",
+             *(["--search", search] if search else [])],
             cwd=tmp, capture_output=True, text=True,
         )
         assert run.returncode == 0, f"no plan: exit {run.returncode}\n{run.stdout[-3000:]}"
@@ -57,12 +63,12 @@ def replay(domain, scene, facts, steps, goal) -> tuple[frozenset[str], float]:
     return facts, sum(world.cost(s) for s in steps)
 
 
-def plans(domain, jobs) -> list[tuple[list[PlanStep], frozenset[str], float]]:
+def plans(domain, jobs, search: str | None = None) -> list[tuple[list[PlanStep], frozenset[str], float]]:
     """Plan ``jobs`` ((scene, facts, goal) triples) two at a time; validate each plan.
     Returns (steps, final state, cost) per job."""
     problems = [domain.problem(scene, State(facts=facts), goal) for scene, facts, goal in jobs]
     with ThreadPoolExecutor(max_workers=2) as pool:  # FD runs in subprocesses
-        found = list(pool.map(fd_plan, problems))
+        found = list(pool.map(lambda p: fd_plan(p, search), problems))
     return [(steps, *replay(domain, scene, facts, steps, goal)) for (scene, facts, goal), steps in zip(jobs, found)]
 
 
@@ -143,7 +149,7 @@ def _deleted(effect) -> set[str]:
 def test_every_action_needs_the_agent_and_costs_time(household):
     info = household.info
     actions = _actions(household.pddl())
-    assert len(actions) == 33
+    assert len(actions) == 34  # put-down-dirty: a put-down of a dirty item (docs/household.md)
     assert not set(actions) & set(info.predicates), "an action and a predicate share a name"
     for name, body in actions.items():
         pre = list(_flatten(body[":precondition"]))
@@ -240,21 +246,37 @@ def test_every_activity_in_one_plan(household):
     scene = household.scene("default")
     lib = household.tasks()
     facts = scene.state().facts
-    results = plans(household, [(scene, facts, household.goal_of(ids)) for ids in lib.activities.values()])
+    results = plans(household, [(scene, facts, household.goal_of(ids)) for ids in lib.activities.values()], UNIT_FF)
     assert all(len(steps) > 0 for steps, _, _ in results)
 
 
 @pytest.mark.slow
 def test_whole_routines_and_all_tasks_in_every_scene(household):
-    """The goals of any set of tasks are consistent: all 34 at once are solvable in every
-    scene (so every subset is too), and so are whole sampled routines. unified-planning's
-    validator agrees with the simulator on each plan and its cost."""
+    """The goals of any set of tasks are consistent: all 34 at once hold at the end of one
+    plan in every scene (so every subset's goals can hold together), and so do whole sampled
+    routines'. The plan is made task by task, each from the state the previous ones leave
+    (no planner finds one for all 34 at once in 60 s since collecting laundry means
+    collecting it dirty: washing first is a dead end the heuristics do not see), and
+    unified-planning's validator checks it whole, against the goal of all the tasks, and
+    agrees with the simulator on its cost."""
     lib = household.tasks()
     jobs = [(household.scene(name), lib.ids()) for name in household.scenes()]
     jobs += [(household.scene("default"), household.routine(seed=s)) for s in (1, 2)]
-    triples = [(s, s.state().facts, household.goal_of(ids)) for s, ids in jobs]
-    for (scene, facts, goal), (steps, _, cost) in zip(triples, plans(household, triples)):
-        verdict = validate(household.problem(scene, State(facts=facts), goal), steps)
+
+    def day(job):
+        scene, ids = job
+        facts, steps, cost = scene.state().facts, [], 0.0
+        for tid in ids:
+            problem = household.problem(scene, State(facts=facts), lib.get(tid).goal)
+            part = fd_plan(problem)
+            facts, c = replay(household, scene, facts, part, lib.get(tid).goal)
+            steps, cost = steps + part, cost + c
+        return steps, cost
+
+    with ThreadPoolExecutor(max_workers=2) as pool:  # FD runs in subprocesses
+        found = list(pool.map(day, jobs))
+    for (scene, ids), (steps, cost) in zip(jobs, found):
+        verdict = validate(household.problem(scene, scene.state(), household.goal_of(ids)), steps)
         assert verdict.valid, f"{scene.name}: {verdict.message}"
         assert verdict.cost == pytest.approx(cost), scene.name
 
@@ -318,6 +340,38 @@ def test_a_machine_run_counts_for_what_was_inside(household):
         run-machine washing-machine shirt pantry
         run-machine washing-machine trousers pantry""")], goal)
     assert cost == 60 + 80 + 80 + 80 + 3 * 5 + 3 * 10 + 3 * 5
+
+
+def test_collecting_dirty_clothes_means_before_the_wash(household):
+    """Collect dirty clothes means putting them in the basket dirty: a towel washed first and
+    put in the basket afterwards does not count (a joint plan did that to save a trip, and
+    left wet laundry in the bedroom), one put there dirty does."""
+    scene = household.scene("default")
+    world = World(household.pddl(), scene)
+    goal = "(placed-dirty towel laundry-basket)"
+    assert goal in household.goal_of(["collect_dirty_clothes"])
+    washed_first = scene.state().facts
+    for step in _steps("""
+        go bedroom kitchen
+        pick-up towel counter left kitchen
+        go kitchen pantry
+        load-washer towel washing-machine left pantry
+        run-machine washing-machine towel pantry
+        unload-washer towel washing-machine left pantry
+        go pantry bedroom"""):
+        washed_first = world.apply(washed_first, step)
+    with pytest.raises(StepError, match="dirty"):  # no longer dirty: put-down-dirty does not apply
+        world.apply(washed_first, PlanStep(action="put-down-dirty", args=["towel", "laundry-basket", "left", "bedroom"]))
+    after = world.apply(washed_first, PlanStep(action="put-down", args=["towel", "laundry-basket", "left", "bedroom"]))
+    assert "(placed towel laundry-basket)" in after and goal not in after
+    dirty = scene.state().facts
+    for step in _steps("""
+        go bedroom kitchen
+        pick-up towel counter left kitchen
+        go kitchen bedroom
+        put-down-dirty towel laundry-basket left bedroom"""):
+        dirty = world.apply(dirty, step)
+    assert goal in dirty and "(placed towel laundry-basket)" in dirty
 
 
 def test_nothing_is_mixed_into_a_baked_cake(household):

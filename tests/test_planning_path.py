@@ -90,6 +90,16 @@ def test_aa_plan_warns_once_on_stderr_and_plans():
     assert json.loads(out.stdout)["status"] == "solved"
 
 
+def test_a_negative_initial_literal_is_accepted_as_fast_downward_does(tmp_path):
+    # the paper's own problem file has (not (open WashingMachine Pantry)) in its :init
+    text = (PDDL / "kitchen-easy.pddl").read_text().replace("(hand-free)", "(hand-free)\n    (not (at apple kitchen))")
+    (tmp_path / "p.pddl").write_text(text)
+    out = run_aa("plan", str(PDDL / "kitchen-domain.pddl"), str(tmp_path / "p.pddl"), "--config", "lama-first", "--json")
+    assert out.returncode == 0, out.stderr
+    plain = run_aa("plan", str(PDDL / "kitchen-domain.pddl"), str(PDDL / "kitchen-easy.pddl"), "--config", "lama-first", "--json")
+    assert json.loads(out.stdout)["cost"] == json.loads(plain.stdout)["cost"]
+
+
 def test_what_fast_downward_rejects_is_bad_input_with_file_and_line(tmp_path):
     text = (PDDL / "kitchen-easy.pddl").read_text()
     cases = {

@@ -6,7 +6,7 @@
 ;   receptacle (in-room ?r ?l));
 ; - an item is either at one receptacle, held in one hand, on a plate, or used up;
 ; - task completion is recorded by facts that nothing deletes ("sticky" facts:
-;   placed, picked-up, stored, rinsed, chopped, cooked, served, leftovers-stored,
+;   placed, placed-dirty, picked-up, stored, rinsed, chopped, cooked, served, leftovers-stored,
 ;   laundered, dried, ironed, folded, ran-with, dusted, vacuumed, grass-cut,
 ;   plants-watered, mixed-in, baked, cake-served, laptop-ready, laid-out), so the
 ;   goal of any set of tasks is the conjunction of their goals;
@@ -66,6 +66,7 @@
     (ready ?o - item)               ; done with and clean: may be put away
     ; sticky facts: task completion
     (placed ?o - item ?r - receptacle)
+    (placed-dirty ?o - item ?r - receptacle)   ; put there while it was dirty (collecting laundry, dishes)
     (picked-up ?o - item)
     (stored ?o - item)
     (rinsed ?v - vegetable)
@@ -110,6 +111,15 @@
     :parameters (?o - item ?r - furniture ?h - hand ?l - room)
     :precondition (and (agent-at ?l) (in-room ?r ?l) (holding ?h ?o))
     :effect (and (not (holding ?h ?o)) (free ?h) (at ?o ?r) (placed ?o ?r)
+                 (increase (total-cost) 5)))
+
+  ; the same for a dirty item, recording that it was put there dirty: collecting laundry or
+  ; dishes means collecting them before the wash (a separate action, not a conditional
+  ; effect of put-down, which slowed the planners' heuristics down)
+  (:action put-down-dirty
+    :parameters (?o - item ?r - furniture ?h - hand ?l - room)
+    :precondition (and (agent-at ?l) (in-room ?r ?l) (holding ?h ?o) (dirty ?o))
+    :effect (and (not (holding ?h ?o)) (free ?h) (at ?o ?r) (placed ?o ?r) (placed-dirty ?o ?r)
                  (increase (total-cost) 5)))
 
   ; putting an item away where it belongs, once it is ready: a tool after its use

@@ -32,7 +32,7 @@ activities:
     tasks:
       - id: collect_dirty_clothes
         name: Collect dirty clothes
-        goal: ["(placed shirt laundry-basket)", "(placed trousers laundry-basket)", "(placed towel laundry-basket)"]
+        goal: ["(placed-dirty shirt laundry-basket)", "(placed-dirty trousers laundry-basket)", "(placed-dirty towel laundry-basket)"]
       - id: load_washing_machine
         name: Load dirty clothes in the washing machine
         goal: ["(placed shirt washing-machine)", "(placed trousers washing-machine)", "(placed towel washing-machine)"]
@@ -80,7 +80,7 @@ activities:
     tasks:
       - id: collect_dirty_dishes
         name: Collect dirty dishes
-        goal: ["(placed bowl sink)", "(placed cup sink)"]
+        goal: ["(placed-dirty bowl sink)", "(placed-dirty cup sink)"]
       - id: load_dishwasher
         name: Load dirty dishes in the dishwasher
         goal: ["(placed bowl dishwasher)", "(placed cup dishwasher)"]

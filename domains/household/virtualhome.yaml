@@ -92,6 +92,7 @@ actions:
   go: ["[Walk] <{to}>"]
   pick-up: ["[Walk] <{r}>", "[Open] <{r}>?", "[Grab] <{o}>"]
   put-down: ["[Walk] <{r}>", "[Open] <{r}>?", "[Place] <{o}> <{r}>"]
+  put-down-dirty: ["[Walk] <{r}>", "[Open] <{r}>?", "[Place] <{o}> <{r}>"]
   put-away: ["[Walk] <{r}>", "[Open] <{r}>?", "[Place] <{o}> <{r}>"]
   load-washer: ["[Walk] <{m}>", "[Open] <{m}>?", "[PutIn] <{g}> <{m}>"]
   load-dryer: ["[Walk] <{m}>", "[Open] <{m}>?", "[PutIn] <{g}> <{m}>"]
@@ -126,6 +127,7 @@ actions:
 conditions:
   at: "{0} on|inside {1}"
   placed: "{0} on|inside {1}"
+  placed-dirty: "{0} on|inside {1}"
   holding: "held {1}"
   agent-at: "agent in {0}"
   rinsed: "{0} is CLEAN"
