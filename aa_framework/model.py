@@ -193,6 +193,10 @@ class PlanningProblem(Model):
     domain: str = Field(description="PDDL domain text.")
     problem: str = Field(description="PDDL problem text; its :goal is the hard goal.")
     soft_goals: list[SoftGoal] = Field(default_factory=list)
+    bound: float | None = Field(
+        None, description="The cost of a plan already in hand: only cheaper plans are of use. Planners that "
+        "can prune by it may; a plan at or above it is still a result (the caller compares)."
+    )
     domain_path: str | None = None
     problem_path: str | None = None
 

@@ -22,8 +22,9 @@ Options::
 
 ``config`` is any FD alias or portfolio (the paper's ``seq-sat-fd-autotune-1``,
 ``seq-sat-fd-autotune-2``, ``seq-sat-lama-2011``; also ``lama-first``, ``seq-opt-lmcut``...),
-or one of this plugin's own one-shot configurations (:data:`CONFIGS`: ``lama-cost-first``);
-``search`` a raw search string instead.
+one of this plugin's own one-shot configurations (:data:`CONFIGS`: ``lama-cost-first``), or its
+strategy ``wastar-restarts`` (:func:`restarts`, the default: restarts of cost-aware weighted A*,
+the cheapest plan kept); ``search`` a raw search string instead.
 """
 
 from __future__ import annotations
@@ -47,7 +48,6 @@ from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_s
 from .fast_downward_worker import POOL, WorkerGone, translate
 
 ENGINE = "fast-downward"
-DEFAULT_ALIAS = "seq-sat-lama-2011"
 GRACE = 1.5  # seconds past the limit before the process group is killed
 
 # One-shot configurations of this plugin, by name, beside FD's aliases. ``lama-cost-first`` is
@@ -55,14 +55,52 @@ GRACE = 1.5  # seconds past the limit before the process group is killed
 # and landmark-sum heuristics with costs + 1 and preferred operators. ``lama-first`` (FD's
 # alias) is LAMA's unit-cost first iteration, fast but blind to action costs; this one plans
 # for cost and stops at its first plan (docs/performance.md has the figures).
-_LAMA_PLUSONE = ("let(hlm, eval_modify_costs(landmark_sum(lm_reasonable_orders_hps(lm_rhw()),pref=true),"
-                 "cost_type=plusone),let(hff, eval_modify_costs(ff(),cost_type=plusone),")
+_FF = "let(hff, eval_modify_costs(ff(),cost_type=plusone),"
+_LM = "let(hlm, eval_modify_costs(landmark_sum(lm_reasonable_orders_hps(lm_rhw()),pref=true),cost_type=plusone),"
+_LAMA_PLUSONE = _LM + _FF
 CONFIGS = {
     "lama-cost-first": _LAMA_PLUSONE + "lazy_wastar([hff,hlm],preferred=[hff,hlm],w=5)))",
 }
 # With ``fallback: auto``: the cost-aware search can get lost on very large goals (all 34
 # household tasks at once) where the unit-cost one finds a plan in a second.
 FALLBACKS = {"lama-cost-first": "lama-first"}
+
+
+# ``wastar-restarts``, the default: restarts of cost-aware weighted A*, in one FD search process
+# on one translation. FD's anytime configurations (seq-sat-lama-2011's later iterations, bounded
+# by the first plan) mostly never improve their first plan on the household problems; restarting
+# lazy weighted A* with other weights, heuristics and successor orders, each restart unbounded and
+# stopping at its own first plan, does (docs/performance.md, "Joint plans that pay"). FD's
+# ``iterated`` search runs the phases one after another and writes each plan cheaper than the best
+# so far (sas_plan.1, .2...); each phase has a CPU-time limit of its own (FD's ``max_time``), so
+# which phases find which plans does not depend on the machine's load, only the overall limit does.
+_RESTART_KINDS = [("ff+lm", 5), ("ff", 5), ("ff", 10), ("ff+lm", 3), ("ff", 3), ("ff+lm", 2), ("ff", 2), ("ff", 7)]
+_UNIT = ("let(hlm1, eval_modify_costs(landmark_sum(lm_factory=lm_reasonable_orders_hps(lm_rhw()),pref=false),"
+         "cost_type=one),let(hff1, eval_modify_costs(ff(),cost_type=one),")
+
+
+def restarts(phases: int, phase_time: float) -> str:
+    """The ``wastar-restarts`` search string. First a plan, fast: greedy search on FF with unit
+    costs (the most robust first-plan search here: lama-first's landmarks lose it on the
+    household laundry, cost-aware searches on the paper's 17-goal problem); then lama-first
+    (at most 5 x ``phase_time``); then ``phases`` lazy weighted A* searches with costs + 1 and
+    preferred operators, on FF + landmark-sum or FF alone, w = 5, 5, 10, 3, 3, 2, 2, 7; the first
+    round in FD's successor order, later rounds with randomised successor orders (seeded: the
+    same problem gets the same plans). Each of those gets ``phase_time`` CPU seconds at most.
+    (FD's iterated search gives up when a phase fails before any plan was found, so the first
+    phase has no limit of its own.)"""
+    ph = ["lazy_greedy([hff1],preferred=[hff1],cost_type=one)",
+          f"lazy_greedy([hff1,hlm1],preferred=[hff1,hlm1],cost_type=one,reopen_closed=false,max_time={5 * phase_time:g})"]
+    for i in range(phases):
+        h, w = _RESTART_KINDS[i % len(_RESTART_KINDS)]
+        hs = "[hff,hlm]" if h == "ff+lm" else "[hff]"
+        rand = f",randomize_successors=true,random_seed={i}" if i >= len(_RESTART_KINDS) else ""
+        ph.append(f"lazy_wastar({hs},preferred={hs},w={w}{rand},max_time={phase_time:g})")
+    return _UNIT + _LM + _FF + "iterated([" + ",".join(ph) + "],pass_bound=false,repeat_last=false)))))"
+
+
+STRATEGIES = {"wastar-restarts": restarts}
+DEFAULT_CONFIG = "wastar-restarts"
 
 # https://www.fast-downward.org/ExitCodes
 _UNSOLVABLE = {10: "proven unsolvable (translator)", 11: "proven unsolvable (search)",
@@ -146,7 +184,8 @@ class FastDownward:
         model_config = ConfigDict(extra="forbid")
 
         config: str | None = Field(
-            None, description=f"An FD alias or portfolio (default {DEFAULT_ALIAS}); see `fast-downward.py --show-aliases`."
+            None, description=f"An FD alias or portfolio (`fast-downward.py --show-aliases`), one of this plugin's "
+            f"configurations ({', '.join(CONFIGS)}) or strategies ({', '.join(STRATEGIES)}); default {DEFAULT_CONFIG}."
         )
         search: str | None = Field(None, description="A raw FD search string, instead of an alias.")
         translate_options: list[str] = Field(default_factory=list, description="Extra options for FD's translator.")
@@ -160,6 +199,10 @@ class FastDownward:
             "within `fallback_after` of it ('auto': lama-first after lama-cost-first, none otherwise; null: none).",
         )
         fallback_after: float = Field(0.5, gt=0, lt=1, description="Share of the time limit before the fallback.")
+        phases: int = Field(32, ge=1, le=1000, description="wastar-restarts: the number of weighted A* restarts.")
+        phase_time: float = Field(
+            1.0, gt=0, le=3600, description="wastar-restarts: CPU seconds at most for each restart (FD's max_time)."
+        )
         driver: bool = Field(
             False, description="Run FD's own driver (fast-downward.py) for every call, instead of its translator "
             "in a warm worker process and the search binary directly (same results; slower by the driver's start-up).",
@@ -168,8 +211,8 @@ class FastDownward:
         @field_validator("config")
         @classmethod
         def _known_alias(cls, value: str | None) -> str | None:
-            if value is not None and value not in aliases() and value not in CONFIGS:
-                known = ", ".join(sorted([*aliases(), *CONFIGS]))
+            if value is not None and value not in aliases() and value not in CONFIGS and value not in STRATEGIES:
+                known = ", ".join(sorted([*aliases(), *CONFIGS, *STRATEGIES]))
                 raise ValueError(f"unknown Fast Downward alias {value!r} (known: {known})")
             return value
 
@@ -214,7 +257,7 @@ class FastDownward:
     @property
     def configuration(self) -> str:
         o = self.options
-        return o.search if o.search else (o.config or DEFAULT_ALIAS)
+        return o.search if o.search else (o.config or DEFAULT_CONFIG)
 
     @property
     def optimal(self) -> bool:
@@ -227,7 +270,10 @@ class FastDownward:
         option or one of :data:`CONFIGS`; None for an FD alias or portfolio (``--alias``).
         Both ways of running FD (:meth:`command`, the driver's command line, and the warm
         translator with the search binary) take the search from here."""
-        return self.options.search or CONFIGS.get(self.configuration)
+        o = self.options
+        if not o.search and self.configuration in STRATEGIES:
+            return STRATEGIES[self.configuration](o.phases, o.phase_time)
+        return o.search or CONFIGS.get(self.configuration)
 
     def command(self, domain: str, problem: str, time_limit: float) -> list[str]:
         """FD's driver's command line for this configuration (run with ``driver: true``, and
@@ -313,6 +359,8 @@ class FastDownward:
         result.planning_time = time.monotonic() - start
         if result.solved:
             result.log = None
+            if problem.bound is not None and result.cost is not None and result.cost >= problem.bound:
+                result.message = "; ".join(m for m in (result.message, f"none cheaper than the bound {problem.bound:g}") if m)
         return result
 
     def _run(self, folder: Path, start: float, time_limit: float) -> EngineRun:

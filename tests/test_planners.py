@@ -300,10 +300,10 @@ def test_options_are_checked():
 
 @pytest.mark.slow
 def test_lama_cost_first_falls_back_to_lama_first_on_a_goal_it_gets_lost_in(household):
-    # every household task at once: the cost-aware search finds nothing in 5 s, unit-cost
-    # LAMA finds a plan in about a second
-    scene = household.scene("default")
-    everything = [t.id for t in household.tasks() if t.kind == "routine"]
+    # every household task at once, one hand: the cost-aware search finds nothing in 5 s,
+    # unit-cost LAMA finds a plan in about a second
+    scene = household.scene("capacity1")
+    everything = household.tasks().ids()
     problem = household.problem(scene, scene.state(), household.goal_of(everything))
     alone = planner("fast-downward", config="lama-cost-first", fallback=None).solve(problem, 5)
     assert alone.status == PlanStatus.TIMEOUT
