@@ -119,6 +119,21 @@ class EpisodeSection(Section):
         "hard", description="soft: anticipated tasks may be dropped by the planner."
     )
     soft_utility: float = Field(1000.0, gt=0, le=MAX_UTILITY, description="Utility of one anticipated task as a soft goal.")
+    guard: bool = Field(
+        True, description="Also plan the tasks one after another (as the myopic agent would) and keep the joint "
+        "plan only when it pays: cheaper, weighed by the anticipation's confidence (hard goals only)."
+    )
+    groups: int = Field(
+        3, ge=1, le=16, description="Guard: also plan the tasks in consecutive groups of at most this many, each "
+        "group jointly, and keep the cheapest grouping (1: not at all)."
+    )
+    guard_fallback: Literal["sequential", "current"] = Field(
+        "current", description="What runs when the joint plan does not pay: the incumbent (the tasks one after "
+        "another, as a chunk) or only the current task (the next task then plans afresh)."
+    )
+    default_confidence: float = Field(
+        1.0, gt=0, le=1, description="Confidence of an anticipated task when the anticipator gives none."
+    )
     max_replans: int = Field(5, ge=0, le=MAX_REPLANS, description="Replans after execution failures, per task.")
     failure_probability: float = Field(0.0, ge=0, le=1, description="Chance that a step fails (noise).")
 

@@ -42,6 +42,7 @@ arguments) with ``ExecutionResult.details["fault"]``; the task then fails at onc
 
 from __future__ import annotations
 
+import math
 import time as _time
 import zlib
 from collections import deque
@@ -64,6 +65,15 @@ def _err(exc: BaseException) -> str:
     if isinstance(exc, AAError):
         return text
     return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def _probability(value: Any) -> float | None:
+    """A confidence as a probability in [0, 1] (None when it is not a number)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return None
+    return min(1.0, max(0.0, v)) if math.isfinite(v) else None
 
 
 class _Stop(Exception):
@@ -99,6 +109,8 @@ class Episode:
         self.checked: dict[str, bool] = {}  # atom -> does the executor's own world agree (VirtualHome)
         self.error: str | None = None
         self.planning_time = 0.0
+        self.planner_calls = 0
+        self._solved: dict[tuple, PlanResult] = {}  # single-task problems already planned
         self.replans = 0
         self._world = None
         self._due: Interruption | None = None
@@ -147,7 +159,8 @@ class Episode:
                 return None, None, f"{note}; fallback {self.cfg.anticipator.fallback} raised {_err(exc2)}"
             return answer, f"{self.cfg.anticipator.fallback} ({note})", None
 
-    def anticipate(self, observed: list[str], pending: deque) -> list[str]:
+    def anticipate(self, observed: list[str], pending: deque) -> tuple[list[str], list[float]]:
+        """The anticipated tasks to plan with the current one, and their confidences."""
         current = observed[-1]
         request = AnticipationRequest(
             observed=list(observed), horizon=self.horizon, tasks=self.lib, history=self.history,
@@ -156,11 +169,16 @@ class Episode:
         )
         answer, fallback, error = self._ask(request)
         raw = list(answer.tasks) if answer is not None else []
+        given = list(answer.confidence or []) if answer is not None else []
+        if len(given) != len(raw):
+            given = []  # not aligned with the tasks: as if the anticipator gave none
         used: list[str] = []
+        confidence: list[float | None] = []
         unknown = [t for t in raw if t not in self.lib]
-        for t in raw:
+        for j, t in enumerate(raw):
             if t in self.lib and t != current and t not in used and len(used) < self.horizon:
                 used.append(t)
+                confidence.append(_probability(given[j]) if given else None)
         planned = used  # also those whose goal holds now: the joint plan must keep them
         true_next = list(pending)[: self.horizon]
         rest = set(pending)
@@ -170,6 +188,7 @@ class Episode:
             "anticipated": used,
             "planned": planned,
             "true_next": true_next,
+            "confidence": confidence if given else None,
             "correct": [i < len(true_next) and t == true_next[i] for i, t in enumerate(used)],
             "in_next": [t in true_next for t in used],
             "wrong": [t for t in used if t not in rest],
@@ -181,10 +200,53 @@ class Episode:
         })
         if error:
             self.notes.append(f"task {current}: no anticipation ({error}); planned it alone")
-        return planned
+        default = self.ep.default_confidence
+        return planned, [default if c is None else c for c in confidence]
 
     # ------------------------------------------------------------------ planning
-    def plan(self, tid: str, anticipated: list[str]) -> PlanResult | None:
+    def solve(self, state: State, goals: list[str], soft_goals: list[SoftGoal], tasks: int,
+              bound: float | None = None, limit: float | None = None) -> PlanResult:
+        """One planner call from ``state`` (counted, timed; single-task plans are reused within
+        the episode when the same problem comes again)."""
+        t0 = _time.perf_counter()
+        try:
+            problem = self.setup.domain.problem(self.setup.scene, state, goals, soft_goals)
+            if bound is not None:
+                problem = problem.model_copy(update={"bound": bound})
+            limit = self.setup.time_limit(tasks) if limit is None else limit
+            key = (problem.problem, tuple(g.label for g in soft_goals), bound, limit)
+            if tasks == 1 and key in self._solved:
+                return self._solved[key].model_copy(update={"planning_time": 0.0})
+            self.planner_calls += 1
+            result = self.setup.planner.solve(problem, limit)
+            if tasks == 1 and result.solved:
+                self._solved[key] = result
+        except Exception as exc:
+            result = PlanResult(status="error", message=f"planner {self.cfg.planner.plugin} raised {_err(exc)}",
+                                planning_time=_time.perf_counter() - t0)
+        self.planning_time += result.planning_time
+        return result
+
+    def _entry(self, tid: str, tasks: list[str], result: PlanResult, soft: list[str]) -> dict[str, Any]:
+        entry: dict[str, Any] = {
+            "task": tid, "index": len(self.tasks), "tasks": tasks, "soft": soft,
+            "from_step": self.steps, "from_time": self.time,
+            "status": result.status.value, "cost": result.cost, "length": result.length,
+            "planning_time": result.planning_time, "steps": [str(s) for s in result.steps],
+            "dropped": list(result.dropped_goals), "message": result.message,
+        }
+        self.plans.append(entry)
+        if self._after is not None:
+            self._after["plan_after"] = entry["steps"]
+            self._after = None
+        return entry
+
+    def plan(self, tid: str, anticipated: list[str], confidence: list[float] | None = None) -> PlanResult | None:
+        """The plan to run for task ``tid`` with the ``anticipated`` tasks (None: no plan)."""
+        if anticipated and self.ep.guard and self.ep.anticipated_goals == "hard":
+            conf = list(confidence or [])
+            conf += [self.ep.default_confidence] * (len(anticipated) - len(conf))
+            return self.guarded(tid, anticipated, conf)
         soft = self.ep.anticipated_goals == "soft" and bool(anticipated)
         attempts = [anticipated, []] if anticipated else [[]]
         for extra in attempts:
@@ -192,32 +254,136 @@ class Episode:
             soft_goals = (
                 [SoftGoal(label=t, atoms=self.goal(t), utility=self.ep.soft_utility) for t in extra] if soft and extra else []
             )
-            entry: dict[str, Any] = {
-                "task": tid, "index": len(self.tasks), "tasks": [tid, *extra], "soft": [g.label for g in soft_goals],
-                "from_step": self.steps, "from_time": self.time,
-            }
-            t0 = _time.perf_counter()
-            try:
-                problem = self.setup.domain.problem(self.setup.scene, self.state, goals, soft_goals)
-                result = self.setup.planner.solve(problem, self.setup.time_limit(1 + len(extra)))
-            except Exception as exc:
-                result = PlanResult(status="error", message=f"planner {self.cfg.planner.plugin} raised {_err(exc)}",
-                                    planning_time=_time.perf_counter() - t0)
-            self.planning_time += result.planning_time
-            entry.update({
-                "status": result.status.value, "cost": result.cost, "length": result.length,
-                "planning_time": result.planning_time, "steps": [str(s) for s in result.steps],
-                "dropped": list(result.dropped_goals), "message": result.message,
-            })
-            self.plans.append(entry)
-            if self._after is not None:
-                self._after["plan_after"] = entry["steps"]
-                self._after = None
+            result = self.solve(self.state, goals, soft_goals, 1 + len(extra))
+            self._entry(tid, [tid, *extra], result, [g.label for g in soft_goals])
             if result.solved:
                 return result
             if extra:
                 self.notes.append(f"task {tid}: joint plan with {extra} {result.status.value}; planning it alone")
         return None
+
+    def guarded(self, tid: str, extra: list[str], confidence: list[float]) -> PlanResult | None:
+        """The guarded joint plan. Candidates, all planned from the state the agent is in:
+
+        - ``alone``: the current task planned alone (what the myopic agent would do now);
+        - ``sequential``: the incumbent, the tasks planned one after another, each from the
+          state the previous plan leaves (what the myopic agent would do for them all);
+        - ``grouped``: the tasks in consecutive groups of at most ``episode.groups``, each group
+          planned jointly from the state the previous one leaves; for each prefix of the tasks,
+          the cheapest such plan (dynamic programming over the task order). Small joint
+          problems are where a planner's plans are good;
+        - ``joint``: all the tasks planned as one joint goal, with the rest of the call's budget
+          and the incumbent's cost as the problem's ``bound``.
+
+        The plan kept is the one of highest expected gain over ``alone``: for a plan that does
+        the current task and the anticipated tasks 1..j-1 at cost C, ``sum(p_i c_i) - (C - c_0)``,
+        the later work it saves (c_i: task i's cost in the incumbent, p_i: the probability that
+        the anticipation is right up to task i, the product of the confidences so far) minus
+        what it costs now beyond the current task (c_0). With perfect confidence that is the
+        incumbent's cost minus the plan's: a plan is kept only when it is cheaper than the
+        same tasks one by one. When nothing pays, ``episode.guard_fallback`` says what runs: the
+        current task alone (``current``) or the incumbent (``sequential``)."""
+        budget = self.setup.time_limit(1 + len(extra))
+        t0, spent = _time.perf_counter(), self.planning_time
+        tasks = [tid, *extra]
+        n = len(tasks)
+        holds = lambda ts, f: all(set(self.goal(t)) <= f for t in ts)  # noqa: E731
+
+        def plan_group(facts: frozenset[str], group: list[str], bound: float | None = None,
+                       limit: float | None = None) -> tuple[PlanResult | None, frozenset[str]]:
+            """A plan for ``group`` from ``facts`` and the state it leaves (None: no plan)."""
+            if holds(group, facts):
+                return PlanResult(status="solved", steps=[], cost=0.0), facts
+            r = self.solve(State(facts=facts), self.setup.domain.goal_of(group), [], len(group), bound=bound, limit=limit)
+            if not r.solved:
+                return None, facts
+            try:
+                return r, (self.world.run(facts, list(r.steps))[-1] if r.steps else facts)
+            except Exception:  # the executor's world may differ from the planner's
+                return None, facts
+
+        # the incumbent: one task after another
+        pieces: list[PlanResult] = []
+        facts = self.state.facts
+        for t in tasks:
+            r, facts = plan_group(facts, [t])
+            if r is None:
+                break
+            pieces.append(r)
+        seq_planning = self.planning_time - spent
+        costs = [r.cost for r in pieces]
+        # a chunk only when every task's goal still holds at its end (a later task may undo an
+        # earlier one's goal: then only the current task alone is an option)
+        complete = len(pieces) == n and holds(tasks, facts)
+        seq_cost = sum(costs) if complete else None
+        # all the tasks jointly
+        joint = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=seq_cost,
+                           limit=max(budget - (_time.perf_counter() - t0), 0.25 * budget))
+        # consecutive groups, the cheapest per prefix
+        best: list[tuple[float, frozenset[str], list[int], list[PlanStep]] | None] = [None] * (n + 1)
+        best[0] = (0.0, self.state.facts, [], [])
+        if self.ep.groups > 1 and len(pieces) == n:
+            for j in range(1, n + 1):
+                for g in range(1, min(self.ep.groups, j, n - 1) + 1):  # a group of all n: the joint call
+                    prev = best[j - g]
+                    left = budget - (_time.perf_counter() - t0)
+                    if prev is None or (g > 1 and left <= 0):
+                        continue
+                    r, after = plan_group(prev[1], tasks[j - g:j], limit=None if g == 1 else min(left, self.setup.time_limit(g)))
+                    if r is None or not holds(tasks[:j], after):
+                        continue
+                    if best[j] is None or prev[0] + r.cost < best[j][0]:
+                        best[j] = (prev[0] + r.cost, after, prev[2] + [g], prev[3] + list(r.steps))
+        p, run = [], 1.0
+        for c in confidence:
+            run *= c
+            p.append(run)
+
+        def gain(cost: float, covered: int) -> float:
+            return sum(p[i - 1] * costs[i] for i in range(1, covered)) - (cost - costs[0])
+
+        options: dict[str, tuple[float, int, PlanResult]] = {}  # name -> (gain, tasks covered, plan)
+        if pieces:
+            options["alone"] = (0.0, 1, pieces[0])
+        if complete:
+            steps = [s for r in pieces for s in r.steps]
+            options["sequential"] = (gain(seq_cost, n), n, PlanResult(status="solved", steps=steps, cost=seq_cost))
+        grouped = [(gain(b[0], j), j, b) for j, b in enumerate(best) if j >= 2 and b is not None and pieces
+                   and any(g > 1 for g in b[2])]
+        if grouped:
+            g_gain, j, b = max(grouped, key=lambda x: (x[0], x[1]))
+            options["grouped"] = (g_gain, j, PlanResult(status="solved", steps=b[3], cost=b[0]))
+        if joint.solved:
+            options["joint"] = (gain(joint.cost, n) if pieces else math.inf, n, joint)
+        record = {
+            "sequential": {"cost": seq_cost, "costs": costs, "tasks": tasks[:len(pieces)], "planning_time": seq_planning},
+            "joint": {"status": joint.status.value, "cost": joint.cost, "planning_time": joint.planning_time,
+                      "message": joint.message},
+            "grouped": {str(j): {"cost": b[0], "groups": b[2]} for j, b in enumerate(best) if j >= 1 and b is not None},
+            "confidence": confidence, "gain": {k: v[0] for k, v in options.items()},
+        }
+        if not options:
+            entry = self._entry(tid, tasks, joint, [])
+            entry["guard"] = {**record, "winner": None}
+            return None
+        prefer = "sequential" if self.ep.guard_fallback == "sequential" and "sequential" in options else "alone"
+        winner = prefer if prefer in options else next(iter(options))
+        for name in ("joint", "grouped"):  # a plan that does more only when it strictly pays more
+            if name in options and options[name][0] > options[winner][0]:
+                winner = name
+        if winner not in ("grouped", "joint") and "sequential" in options and options["sequential"][0] > options[winner][0]:
+            winner = "sequential"
+        _, covered, result = options[winner]
+        if winner == "grouped":
+            groups = best[covered][2]
+            result = result.model_copy(update={"message": f"the tasks in groups of {groups}"})
+            record["groups"] = groups
+        result = result.model_copy(update={
+            "planning_time": self.planning_time - spent, "engine": result.engine or joint.engine,
+            "configuration": result.configuration or joint.configuration})
+        entry = self._entry(tid, tasks[:covered], result, [])
+        entry["guard"] = {**record, "winner": winner}
+        return result
 
     # ------------------------------------------------------------------ acting
     def execute(self, steps: list[PlanStep], tid: str, task_no: int) -> ExecutionResult:
@@ -331,12 +497,12 @@ class Episode:
             return
         steps0, time0 = self.steps, self.time
         try:
-            anticipated = self.anticipate(observed, pending) if self.horizon > 0 else []
+            anticipated, confidence = self.anticipate(observed, pending) if self.horizon > 0 else ([], [])
             while True:
                 self._tell(task_no, "planning", event="plan")
                 # a replan keeps the task's anticipation
                 n_plans = len(self.plans)
-                result = self.plan(tid, anticipated)
+                result = self.plan(tid, anticipated, confidence)
                 rec["plans"] += list(range(n_plans, len(self.plans)))
                 rec["planning_time"] += sum(p["planning_time"] for p in self.plans[n_plans:])
                 if result is None:
@@ -408,7 +574,7 @@ class Episode:
             "execution_time": sum(s["duration"] for s in self.trace),
             "plan_length": sum(1 for s in self.trace if s["ok"]),
             "planning_time": self.planning_time,
-            "planner_calls": len(self.plans),
+            "planner_calls": self.planner_calls,
             "replans": self.replans,
             "wall_time": wall,
             "wrong_anticipations": wrong,

@@ -115,8 +115,9 @@ def test_receding_executes_until_the_current_task_is_done():
     assert len(record["anticipations"]) == len(worked) > 1
 
 
-def test_conflicting_anticipation_falls_back_to_the_task_alone(setup):
+def test_conflicting_anticipation_falls_back_to_the_task_alone():
     # the oracle anticipates apple_back after get_apple; the two goals cannot both hold
+    setup = make_setup(episode={"guard": False})
     routine = ["get_apple", "apple_back", "shirt_to_bedroom"]
     record = run_episode(setup, routine, [], anticipate=True, seed=2)
     assert record["status"] == "ok"
@@ -125,6 +126,19 @@ def test_conflicting_anticipation_falls_back_to_the_task_alone(setup):
     assert first["status"] == "unsolvable"
     assert record["plans"][1]["tasks"] == ["get_apple"] and record["plans"][1]["status"].startswith("solved")
     assert any("planning it alone" in n for n in record["notes"])
+    check_consistent(setup, record)
+
+
+def test_guarded_conflicting_anticipation_runs_the_task_alone(setup):
+    # guarded: the joint problem is unsolvable, and the tasks one after another do not end with
+    # every goal holding (apple_back undoes get_apple): only the current task runs
+    routine = ["get_apple", "apple_back", "shirt_to_bedroom"]
+    record = run_episode(setup, routine, [], anticipate=True, seed=2)
+    assert record["status"] == "ok"
+    first = record["plans"][0]
+    assert first["guard"]["joint"]["status"] == "unsolvable"
+    assert first["guard"]["winner"] == "alone" and first["tasks"] == ["get_apple"]
+    assert "sequential" not in first["guard"]["gain"]
     check_consistent(setup, record)
 
 
@@ -139,8 +153,10 @@ class Scripted:
 
 
 def test_wrong_anticipations_are_counted_and_their_effort_too(setup):
+    # unguarded, the agent acts on whatever it anticipates (tests/test_guard.py: the guard)
     routine = ["get_apple", "shirt_to_bedroom"]
-    wrong = dataclasses.replace(setup, anticipator=Scripted(["water_garden", "shirt_to_bedroom", "not_a_task"]))
+    unguarded = make_setup(episode={"guard": False})
+    wrong = dataclasses.replace(unguarded, anticipator=Scripted(["water_garden", "shirt_to_bedroom", "not_a_task"]))
     record = run_episode(wrong, routine, [], anticipate=True, seed=1)
     myopic = run_episode(setup, routine, [], anticipate=False, seed=1)
     assert record["status"] == myopic["status"] == "ok"

@@ -1,0 +1,123 @@
+"""The guarded joint plan: the tasks planned one after another are the incumbent, the joint
+plan runs only when it pays (weighed by the anticipation's confidence). Real household PDDL,
+real Fast Downward; the plans of the one-shot configurations used here are deterministic."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from aa_framework import Anticipation
+from aa_framework.config import validate_config
+from aa_framework.episode import run_episode
+from aa_framework.setup import build
+
+pytestmark = pytest.mark.slow
+
+
+def household(config: str, **episode):
+    return build(validate_config({
+        "domain": "household",
+        "anticipator": {"plugin": "oracle", "horizon": 1, "fallback": None},
+        "planner": {"plugin": "fast-downward", "config": config, "time_limit": 20},
+        "episode": {"strategy": "chunk", **episode},
+    }))
+
+
+class Scripted:
+    """Anticipates the given tasks with the given confidences (None: it gives none)."""
+
+    def __init__(self, tasks, confidence=None):
+        self.tasks, self.confidence = tasks, confidence
+
+    def anticipate(self, request):
+        return Anticipation(tasks=self.tasks, confidence=self.confidence)
+
+
+# lama-first plans with unit costs: alone, each vegetable task is a short plan (105 s in all);
+# jointly it fetches the carrot by a dearer way (320 s).
+DEARER_JOINTLY = ["get_vegetable", "clean_vegetable"]
+# lama-cost-first: collecting the supplies and dusting with them, jointly, saves a trip.
+CHEAPER_JOINTLY = ["collect_cleaning_supplies", "dust_surfaces"]
+
+
+@pytest.mark.parametrize("fallback", ["sequential", "current"])
+def test_the_tasks_one_by_one_win_when_the_joint_plan_costs_more(fallback):
+    setup = household("lama-first", guard_fallback=fallback)
+    record = run_episode(setup, DEARER_JOINTLY, [], anticipate=True, seed=1)
+    myopic = run_episode(setup, DEARER_JOINTLY, [], anticipate=False, seed=1)
+    assert record["status"] == myopic["status"] == "ok"
+    first = record["plans"][0]
+    guard = first["guard"]
+    assert guard["joint"]["cost"] > guard["sequential"]["cost"]
+    assert guard["sequential"]["tasks"] == DEARER_JOINTLY
+    if fallback == "sequential":  # the chunk runs the incumbent: the second task is done on arrival
+        assert guard["winner"] == "sequential" and first["tasks"] == DEARER_JOINTLY
+        assert first["cost"] == guard["sequential"]["cost"] == sum(guard["sequential"]["costs"])
+        assert [t["status"] for t in record["tasks"]] == ["done", "already-done"]
+    else:  # only the current task runs; the next one is planned when it comes
+        assert guard["winner"] == "alone" and first["tasks"] == DEARER_JOINTLY[:1]
+        assert first["cost"] == guard["sequential"]["costs"][0]
+        assert [t["status"] for t in record["tasks"]] == ["done", "done"]
+    # either way the agent paid what the myopic agent paid
+    assert record["execution_time"] == myopic["execution_time"] == guard["sequential"]["cost"]
+    # without the guard the dearer joint plan runs
+    unguarded = run_episode(household("lama-first", guard=False), DEARER_JOINTLY, [], anticipate=True, seed=1)
+    if fallback == "current":
+        return
+    assert "guard" not in unguarded["plans"][0]
+    assert unguarded["execution_time"] == guard["joint"]["cost"] > myopic["execution_time"]
+
+
+def test_the_joint_plan_wins_when_it_is_cheaper():
+    setup = household("lama-cost-first")
+    record = run_episode(setup, CHEAPER_JOINTLY, [], anticipate=True, seed=1)
+    myopic = run_episode(setup, CHEAPER_JOINTLY, [], anticipate=False, seed=1)
+    guard = record["plans"][0]["guard"]
+    assert guard["winner"] == "joint"
+    assert guard["joint"]["cost"] < guard["sequential"]["cost"]
+    assert guard["gain"]["joint"] == pytest.approx(guard["sequential"]["cost"] - guard["joint"]["cost"])
+    assert record["plans"][0]["tasks"] == CHEAPER_JOINTLY
+    assert record["execution_time"] == guard["joint"]["cost"] < myopic["execution_time"]
+    assert record["planning_time"] == pytest.approx(sum(p["planning_time"] for p in record["plans"]))
+
+
+def test_a_low_confidence_anticipation_is_not_acted_on_when_it_does_not_pay():
+    base = household("lama-cost-first")
+    myopic = run_episode(base, CHEAPER_JOINTLY, [], anticipate=False, seed=1)
+    unsure = dataclasses.replace(base, anticipator=Scripted([CHEAPER_JOINTLY[1]], [0.05]))
+    record = run_episode(unsure, CHEAPER_JOINTLY, [], anticipate=True, seed=1)
+    first = record["plans"][0]
+    assert record["anticipations"][0]["confidence"] == [0.05]
+    assert first["guard"]["winner"] == "alone" and first["tasks"] == [CHEAPER_JOINTLY[0]]
+    assert first["guard"]["gain"]["joint"] < 0  # 0.05 of the later work does not pay the extra now
+    # the agent did the current task alone, then the next one when it came: the myopic day
+    assert [t["status"] for t in record["tasks"]] == ["done", "done"]
+    assert record["execution_time"] == myopic["execution_time"]
+
+
+def test_a_wrong_anticipation_with_low_confidence_costs_nothing():
+    base = household("lama-cost-first")
+    routine = ["collect_cleaning_supplies", "set_up_laptop"]
+    myopic = run_episode(base, routine, [], anticipate=False, seed=1)
+    wrong = dataclasses.replace(base, anticipator=Scripted(["dust_surfaces"], [0.1]))
+    record = run_episode(wrong, routine, [], anticipate=True, seed=1)
+    assert record["anticipations"][0]["wrong"] == ["dust_surfaces"]
+    assert record["plans"][0]["guard"]["winner"] == "alone"
+    assert not any(s["action"].startswith("(dust-surface") for s in record["trace"])
+    assert record["execution_time"] == myopic["execution_time"]
+    # believed (confidence 1), the same wrong anticipation is acted on and its effort is paid
+    believed = run_episode(dataclasses.replace(base, anticipator=Scripted(["dust_surfaces"], [1.0])), routine, [],
+                           anticipate=True, seed=1)
+    assert any(s["action"].startswith("(dust-surface") for s in believed["trace"])
+    assert believed["execution_time"] > myopic["execution_time"]
+
+
+def test_default_confidence_stands_in_when_the_anticipator_gives_none():
+    setup = household("lama-cost-first", default_confidence=0.05)
+    silent = dataclasses.replace(setup, anticipator=Scripted([CHEAPER_JOINTLY[1]]))
+    record = run_episode(silent, CHEAPER_JOINTLY, [], anticipate=True, seed=1)
+    assert record["anticipations"][0]["confidence"] is None
+    assert record["plans"][0]["guard"]["confidence"] == [0.05]
+    assert record["plans"][0]["guard"]["winner"] == "alone"
