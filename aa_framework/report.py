@@ -212,7 +212,7 @@ def text_table(headers: list[str], cells: list[list[str]]) -> str:
 
 
 def subject(config: dict | None) -> str:
-    """``anticipator llm (local/smollm2), planner fast-downward (lama-cost-first)``, from a
+    """``anticipator llm (local/smollm2), planner fast-downward (wastar-restarts)``, from a
     resolved config (as data): what the plots' titles name."""
     if not isinstance(config, dict):
         return ""

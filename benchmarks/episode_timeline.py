@@ -1,7 +1,7 @@
 """One household episode, myopic against anticipating, as a timeline picture.
 
     .venv/bin/python benchmarks/episode_timeline.py [--out docs/img/episode_timeline.png]
-        [--activities 2] [--seed 1] [--horizon 3] [--config lama-cost-first] [--time-limit 30]
+        [--activities 2] [--seed 1] [--horizon 3] [--config wastar-restarts] [--time-limit 30]
         [--strategy chunk]
 
 Runs the same routine (the paper's generator) twice with the oracle anticipator, Fast
@@ -29,7 +29,7 @@ def main() -> None:
     ap.add_argument("--activities", type=int, default=2)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--horizon", type=int, default=3)
-    ap.add_argument("--config", default="lama-cost-first", help="Fast Downward config (default %(default)s, as configs/default.yaml)")
+    ap.add_argument("--config", default="wastar-restarts", help="Fast Downward config (default %(default)s, as configs/default.yaml)")
     ap.add_argument("--time-limit", type=float, default=30)
     ap.add_argument("--strategy", default="chunk", choices=["chunk", "receding"])
     a = ap.parse_args()

@@ -23,11 +23,13 @@ anticipator:
 
 planner:
   plugin: fast-downward
-  config: lama-cost-first # LAMA 2011's first cost-aware search, to its first plan (docs/performance.md)
+  config: wastar-restarts # restarts of cost-aware weighted A*, the cheapest plan kept (docs/performance.md)
   time_limit: 30
 
 executor: {plugin: simulator}
-episode: {strategy: chunk}
+episode:
+  strategy: chunk
+  guard: true            # a joint plan runs only when it pays against the tasks one by one (docs/episodes.md)
 compare: [myopic]
 seed: 1
 output: ../runs/default

@@ -61,9 +61,9 @@ def test_a_section_keeps_a_fallback_switched_off(tmp_path):
 
 def test_an_option_both_plugins_have_is_kept_and_said(default):
     data, err = resolved(default, "planner=enhsp")
-    assert data["planner"]["plugin"] == "enhsp" and data["planner"]["config"] == "lama-cost-first"
+    assert data["planner"]["plugin"] == "enhsp" and data["planner"]["config"] == "wastar-restarts"
     assert data["planner"]["time_limit"] == 30
-    assert 'kept config="lama-cost-first", an option of planner \'enhsp\' too' in err
+    assert 'kept config="wastar-restarts", an option of planner \'enhsp\' too' in err
 
 
 def test_a_mapping_replaces_the_section_as_written(default):

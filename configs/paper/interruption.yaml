@@ -15,7 +15,7 @@ routine: [get_vegetable, clean_vegetable, cut_vegetable, cook_vegetable, serve_f
           collect_dirty_dishes, load_dishwasher, run_dishwasher, put_away_dishes]
 history: {days: 2, seed: 1}
 anticipator: {plugin: oracle, horizon: 3, fallback: markov}
-planner: {plugin: fast-downward, config: lama-cost-first, time_limit: 30}
+planner: {plugin: fast-downward, config: wastar-restarts, time_limit: 30}
 executor: {plugin: simulator}
 episode: {strategy: chunk}
 context: Today is a Monday.

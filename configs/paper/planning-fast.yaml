@@ -17,7 +17,7 @@ planner:
   time_limit: 1
   time_limit_per_task: true
 executor: {plugin: simulator}
-episode: {strategy: chunk}
+episode: {strategy: chunk, guard: false}   # the paper's method: the joint plan always runs
 seed: 1
 output: ../../runs/paper/planning-fast
 

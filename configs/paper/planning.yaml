@@ -21,7 +21,7 @@ planner:
   time_limit: 30
   time_limit_per_task: true          # 30 s x (tasks planned jointly)
 executor: {plugin: simulator}
-episode: {strategy: chunk}
+episode: {strategy: chunk, guard: false}   # the paper's method: the joint plan always runs
 seed: 1
 output: ../../runs/paper/planning
 

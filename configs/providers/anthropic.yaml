@@ -22,7 +22,7 @@ anticipator:
 
 planner:
   plugin: fast-downward
-  config: lama-cost-first
+  config: wastar-restarts
   time_limit: 30
 
 executor: {plugin: simulator}
