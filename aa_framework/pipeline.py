@@ -19,9 +19,12 @@ did some of its tasks is a result (``status: failed``), summarised with the othe
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
+import signal
+import threading
 import time
 import traceback
 from dataclasses import asdict, dataclass, field
@@ -286,29 +289,57 @@ def run(
             runner = first.registry.build("runner", exp.runner.plugin, {**exp.runner.options, "workers": n_workers})
             results = runner.map(run_trial, [t.as_dict() for t in todo])
 
-        failed: list[dict] = []
-        finished = with_failed_tasks = 0
-        interrupted = False
-        try:
-            for record in results:
-                if "error" in record:
-                    store.append_error(record)
-                    failed.append(record)
-                else:
-                    store.append(record)
-                    finished += 1
-                    with_failed_tasks += record.get("status") == "failed"
-                if on_trial:
-                    on_trial(record, finished + len(failed), len(todo))
-        except KeyboardInterrupt:
-            interrupted = True
-        finally:
-            close = getattr(results, "close", None)
-            if close:  # stop the runner's workers now, not when the generator is collected
-                close()
+        with _terminate_as_interrupt():
+            finished, failed, with_failed_tasks, interrupted = _collect(results, store, on_trial, len(todo))
         runfolder.end(out, finished, len(failed), interrupted)
         warnings = list(store.warnings)
         rebuild(out, cfg, warnings)  # summary.json, summary.md and the plots
     summary = json.loads((out / "summary.json").read_text())
     return RunOutcome(out, len(trials), len(trials) - len(todo), finished, failed, summary, interrupted,
                       with_failed_tasks, warnings)
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt() -> Iterator[None]:
+    """SIGTERM (``kill PID``, a scheduler stopping the job) ends a run as Ctrl-C does: the
+    trials not started are dropped, the running ones stopped (the runner's finally), what
+    finished is kept. Without it, the default handler ends the parent at once and leaves the
+    runner's worker processes running their trials to the end (seen here)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _collect(results: Iterator[dict], store: ResultStore, on_trial, todo: int) -> tuple[int, list[dict], int, bool]:
+    """Append each record as it comes: (finished, failed records, finished with failed tasks,
+    interrupted)."""
+    failed: list[dict] = []
+    finished = with_failed_tasks = 0
+    interrupted = False
+    try:
+        for record in results:
+            if "error" in record:
+                store.append_error(record)
+                failed.append(record)
+            else:
+                store.append(record)
+                finished += 1
+                with_failed_tasks += record.get("status") == "failed"
+            if on_trial:
+                on_trial(record, finished + len(failed), todo)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        close = getattr(results, "close", None)
+        if close:  # stop the runner's workers now, not when the generator is collected
+            close()
+    return finished, failed, with_failed_tasks, interrupted

@@ -7,7 +7,7 @@ config's plugins once and reuses them for the trials it gets.
 
 Workers start with ``forkserver`` (``spawn`` where that does not exist): forking a
 process that runs threads (planner watchdogs, llama.cpp, HTTP clients) is not safe.
-Ctrl-C in the parent cancels the trials not started yet and stops the running ones; a
+Ctrl-C (or SIGTERM, aa_framework.pipeline) in the parent cancels the trials not started yet and stops the running ones; a
 rerun in the same folder redoes only those.
 """
 

@@ -277,12 +277,20 @@ def _start(cfg: Path, *args: str, env: dict | None = None) -> subprocess.Popen:
     )
 
 
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
 def _lines(path: Path) -> int:
     return len(path.read_text().splitlines()) if path.exists() else 0
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("how", ["kill -9 the whole run", "ctrl-c with two workers"])
+@pytest.mark.parametrize("how", ["kill -9 the whole run", "ctrl-c with two workers", "sigterm with two workers"])
 def test_a_killed_sweep_resumes_without_losing_or_repeating(tmp_path, how):
     """The run is stopped at a point the test controls: the scripted server answers two
     anticipations and holds the next ones, so exactly two trials can finish and the run
@@ -301,10 +309,15 @@ def test_a_killed_sweep_resumes_without_losing_or_repeating(tmp_path, how):
             if "kill" in how:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait(timeout=60)
-            else:
-                proc.send_signal(signal.SIGINT)
+            else:  # to the parent alone, as `kill PID` or a job scheduler does (not the group)
+                proc.send_signal(signal.SIGINT if "ctrl-c" in how else signal.SIGTERM)
                 _, err = proc.communicate(timeout=120)
                 assert proc.returncode == 1 and "interrupted" in err, err
+                # and no worker of the run is left running its trial
+                deadline = time.monotonic() + 60
+                while _group_alive(proc.pid) and time.monotonic() < deadline:
+                    time.sleep(0.2)
+                assert not _group_alive(proc.pid), "processes of the stopped run are still running"
             before = records(tmp_path / "out")
             assert len(before) == 2 and not (tmp_path / "out" / "errors.jsonl").exists()
         finally:
