@@ -24,7 +24,8 @@ def _seconds(ctx: click.Context, param: click.Parameter, value: float) -> float:
 @click.argument("problem", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--planner", "planner", default="fast-downward", show_default=True, help="A registered planner.")
 @click.option("--config", "config", default=None,
-              help="The planner's configuration, e.g. seq-sat-lama-2011, lama-first, seq-opt-lmcut.")
+              help="The planner's configuration (default: the plugin's own; fast-downward's is wastar-restarts), "
+              "e.g. seq-sat-lama-2011, lama-first, seq-opt-lmcut.")
 @click.option("--time-limit", type=float, default=30.0, show_default=True, callback=_seconds,
               help="Seconds (more than 0, at most a day), enforced from outside.")
 @click.option("--validator", type=click.Choice(["own", "unified-planning"]), default="own", show_default=True,
