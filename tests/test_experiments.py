@@ -311,7 +311,7 @@ def test_a_killed_sweep_resumes_without_losing_or_repeating(tmp_path, how):
                 proc.wait(timeout=60)
             else:  # to the parent alone, as `kill PID` or a job scheduler does (not the group)
                 proc.send_signal(signal.SIGINT if "ctrl-c" in how else signal.SIGTERM)
-                _, err = proc.communicate(timeout=120)
+                _, err = proc.communicate(timeout=300)  # once over 120 s on a machine loaded by three jobs
                 assert proc.returncode == 1 and "interrupted" in err, err
                 # and no worker of the run is left running its trial
                 deadline = time.monotonic() + 60
