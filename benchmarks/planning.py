@@ -25,7 +25,7 @@ from aa_framework.registry import registry
 
 ANYTIME = ["seq-sat-fd-autotune-1", "seq-sat-fd-autotune-2", "seq-sat-lama-2011"]
 # One-shot first-plan configurations, repeated for timing: FD's unit-cost ``lama-first`` and the
-# plugin's cost-aware ``lama-cost-first`` (the default config's planner).
+# plugin's cost-aware ``lama-cost-first`` (the default config's planner before wastar-restarts).
 FIRST = ["lama-first", "lama-cost-first"]
 
 
