@@ -425,12 +425,13 @@ class EngineRun:
     arrivals: dict[str, float] = field(default_factory=dict)  # watched file -> seconds after start
     pgid: int | None = None  # the engine's process group (gone when run_engine returns)
     cpu: float | None = None  # CPU seconds of the processes this process reaped meanwhile (the engine's)
+    gave_up: bool = False  # stopped at ``first_by``: no watched file by then
 
 
 def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float = 2.0,
                env: dict[str, str] | None = None, watch: str | None = None, *,
                stdin: str | Path | None = None, cpu_limit: int | None = None, memory_limit: int | None = None,
-               enough: Callable[[], bool] | None = None) -> EngineRun:
+               enough: Callable[[], bool] | None = None, first_by: float | None = None) -> EngineRun:
     """Run ``cmd`` in a new process group; kill the whole group after ``time_limit + grace``
     seconds of wall clock (and in any case before returning). Files matching the glob
     ``watch`` in ``cwd`` are noted with the time they appeared (plans of anytime engines).
@@ -438,14 +439,16 @@ def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float 
     ``stdin`` is a file (in ``cwd``) to read from; ``cpu_limit`` (seconds) and
     ``memory_limit`` (bytes) are set on the process as FD's driver sets them (RLIMIT_CPU,
     RLIMIT_AS). Once ``time_limit`` has passed, ``enough()`` returning True ends the run
-    without the grace period (an anytime engine with a complete plan: it had its time)."""
+    without the grace period (an anytime engine with a complete plan: it had its time).
+    ``first_by`` (seconds, with ``watch``): when no watched file has appeared by then, the run
+    is stopped there (``EngineRun.gave_up``), for a caller that has something else to try."""
     folder = Path(cwd)
     log_path = folder / "engine.log"
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.monotonic()
     limit_at = start + time_limit
     deadline = limit_at + grace
-    killed = False
+    killed = gave_up = False
     arrivals: dict[str, float] = {}
     with open(log_path, "wb") as log, open(folder / stdin if stdin else os.devnull, "rb") as source:
         proc = subprocess.Popen(cmd, cwd=cwd, stdout=log, stderr=subprocess.STDOUT,
@@ -464,6 +467,9 @@ def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float 
                 if now >= deadline or (enough is not None and now >= limit_at and enough()):
                     killed = True
                     break
+                if first_by is not None and now - start >= first_by and not arrivals:
+                    killed = gave_up = True
+                    break
         finally:
             _kill_group(proc)
             exited.close()
@@ -474,7 +480,7 @@ def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float 
     text = log_path.read_text(errors="replace")
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return EngineRun(None if killed else proc.returncode, text, wall, killed, arrivals, proc.pid, cpu)
+    return EngineRun(None if killed else proc.returncode, text, wall, killed, arrivals, proc.pid, cpu, gave_up)
 
 
 class _ExitWatch:

@@ -79,7 +79,7 @@ _UNIT = ("let(hlm1, eval_modify_costs(landmark_sum(lm_factory=lm_reasonable_orde
          "cost_type=one),let(hff1, eval_modify_costs(ff(),cost_type=one),")
 
 
-def restarts(phases: int, phase_time: float) -> str:
+def restarts(phases: int, phase_time: float, bounded: bool = False, first: str = "unit") -> str:
     """The ``wastar-restarts`` search string. First a plan, fast: greedy search on FF with unit
     costs (the most robust first-plan search here: lama-first's landmarks lose it on the
     household laundry, cost-aware searches on the paper's 17-goal problem); then lama-first
@@ -88,15 +88,19 @@ def restarts(phases: int, phase_time: float) -> str:
     round in FD's successor order, later rounds with randomised successor orders (seeded: the
     same problem gets the same plans). Each of those gets ``phase_time`` CPU seconds at most.
     (FD's iterated search gives up when a phase fails before any plan was found, so the first
-    phase has no limit of its own.)"""
-    ph = ["lazy_greedy([hff1],preferred=[hff1],cost_type=one)",
+    phase has no limit of its own.) ``first="cost"``: the first phase is lazy weighted A* with
+    costs + 1 on FF + landmark-sum, w = 5 (lama-cost-first's search), the plugin's second try
+    where the unit-cost greedy search gets lost (``switch_after``)."""
+    unit = "lazy_greedy([hff1],preferred=[hff1],cost_type=one)"
+    ph = [unit if first == "unit" else "lazy_wastar([hff,hlm],preferred=[hff,hlm],w=5)",
           f"lazy_greedy([hff1,hlm1],preferred=[hff1,hlm1],cost_type=one,reopen_closed=false,max_time={5 * phase_time:g})"]
     for i in range(phases):
         h, w = _RESTART_KINDS[i % len(_RESTART_KINDS)]
         hs = "[hff,hlm]" if h == "ff+lm" else "[hff]"
         rand = f",randomize_successors=true,random_seed={i}" if i >= len(_RESTART_KINDS) else ""
         ph.append(f"lazy_wastar({hs},preferred={hs},w={w}{rand},max_time={phase_time:g})")
-    return _UNIT + _LM + _FF + "iterated([" + ",".join(ph) + "],pass_bound=false,repeat_last=false)))))"
+    bound = "true" if bounded else "false"
+    return _UNIT + _LM + _FF + "iterated([" + ",".join(ph) + f"],pass_bound={bound},repeat_last=false)))))"
 
 
 STRATEGIES = {"wastar-restarts": restarts}
@@ -203,6 +207,12 @@ class FastDownward:
         phase_time: float = Field(
             1.0, gt=0, le=3600, description="wastar-restarts: CPU seconds at most for each restart (FD's max_time)."
         )
+        switch_after: float = Field(
+            3.0, ge=0, le=3600, description="wastar-restarts: when its first phase (greedy search, unit costs) has "
+            "found no plan after this many seconds, the restarts run again with a cost-aware first phase for the "
+            "rest of the limit (0: never; not with driver: true).")
+        bounded: bool = Field(
+            False, description="wastar-restarts: bound each phase by the cheapest plan so far (FD's pass_bound).")
         driver: bool = Field(
             False, description="Run FD's own driver (fast-downward.py) for every call, instead of its translator "
             "in a warm worker process and the search binary directly (same results; slower by the driver's start-up).",
@@ -270,10 +280,22 @@ class FastDownward:
         option or one of :data:`CONFIGS`; None for an FD alias or portfolio (``--alias``).
         Both ways of running FD (:meth:`command`, the driver's command line, and the warm
         translator with the search binary) take the search from here."""
+        tries = self.search_strings()
+        return tries[0] if tries else None
+
+    def search_strings(self) -> list[str]:
+        """:meth:`search_string`, then the searches to try when it finds no first plan within
+        ``switch_after`` seconds (``wastar-restarts``: the same restarts with a cost-aware first
+        phase); empty for an FD alias or portfolio."""
         o = self.options
         if not o.search and self.configuration in STRATEGIES:
-            return STRATEGIES[self.configuration](o.phases, o.phase_time)
-        return o.search or CONFIGS.get(self.configuration)
+            make = STRATEGIES[self.configuration]
+            tries = [make(o.phases, o.phase_time, o.bounded)]
+            if o.switch_after > 0:
+                tries.append(make(o.phases, o.phase_time, o.bounded, first="cost"))
+            return tries
+        one = o.search or CONFIGS.get(self.configuration)
+        return [one] if one else []
 
     def command(self, domain: str, problem: str, time_limit: float) -> list[str]:
         """FD's driver's command line for this configuration (run with ``driver: true``, and
@@ -374,23 +396,32 @@ class FastDownward:
         tr = translate(folder, args, deadline, cpu_limit=limit_seconds(time_limit), memory_limit=memory)
         if tr.returncode != 0:
             return EngineRun(tr.returncode, tr.log, tr.wall, tr.returncode is None, cpu=tr.cpu)
-        left = time_limit - (time.monotonic() - start)
-        search = self.search_string()
-        options = ["--search", search] if search else search_options(self.configuration)
-        if options is None:  # a portfolio: FD's driver runs its parts, on our translation
-            fd_limit = max(1, math.ceil(left))
-            cmd = [sys.executable, str(downward()), "--overall-time-limit", f"{fd_limit}s", "--plan-file", "sas_plan",
-                   "--alias", self.configuration, "output.sas"]
-            cpu = None
-        else:
-            cmd = [str(search_binary()), *options, "--internal-plan-file", "sas_plan"]
-            cpu = max(1, math.ceil(left))
-        run = run_engine(cmd, folder, max(left, 0.0), grace=GRACE, watch="sas_plan*", stdin=None if cpu is None else "output.sas",
-                         cpu_limit=cpu, memory_limit=memory, enough=_has_plan(folder))
-        run.log = tr.log + run.log
+        searches = self.search_strings() or [None]
+        log = tr.log
+        for i, search in enumerate(searches):
+            left = time_limit - (time.monotonic() - start)
+            options = ["--search", search] if search else search_options(self.configuration)
+            if options is None:  # a portfolio: FD's driver runs its parts, on our translation
+                fd_limit = max(1, math.ceil(left))
+                cmd = [sys.executable, str(downward()), "--overall-time-limit", f"{fd_limit}s", "--plan-file", "sas_plan",
+                       "--alias", self.configuration, "output.sas"]
+                cpu = None
+            else:
+                cmd = [str(search_binary()), *options, "--internal-plan-file", "sas_plan"]
+                cpu = max(1, math.ceil(left))
+            switch = o.switch_after if i < len(searches) - 1 and left > 2 * o.switch_after else None
+            offset = time.monotonic() - start
+            run = run_engine(cmd, folder, max(left, 0.0), grace=GRACE, watch="sas_plan*",
+                             stdin=None if cpu is None else "output.sas", cpu_limit=cpu, memory_limit=memory,
+                             enough=_has_plan(folder), first_by=switch)
+            if not run.gave_up:
+                break
+            log += run.log + f"\n[aa] no first plan within {o.switch_after:g} s: the next search\n"
+            tr.cpu = (tr.cpu or 0.0) + (run.cpu or 0.0)
+        run.log = log + run.log
         run.wall = time.monotonic() - start
         run.cpu = (run.cpu or 0.0) + (tr.cpu or 0.0)
-        run.arrivals = {k: v + tr.wall for k, v in run.arrivals.items()}
+        run.arrivals = {k: v + offset for k, v in run.arrivals.items()}
         return run
 
 
