@@ -271,7 +271,8 @@ class Episode:
         - ``grouped``: the tasks in consecutive groups of at most ``episode.groups``, each group
           planned jointly from the state the previous one leaves; for each prefix of the tasks,
           the cheapest such plan (dynamic programming over the task order). Small joint
-          problems are where a planner's plans are good;
+          problems are where a planner's plans are good; they are planned first, with at most
+          half of what is left of the call's budget;
         - ``joint``: all the tasks planned as one joint goal, with the rest of the call's budget
           and the incumbent's cost as the problem's ``bound``.
 
@@ -282,12 +283,24 @@ class Episode:
         what it costs now beyond the current task (c_0). With perfect confidence that is the
         incumbent's cost minus the plan's: a plan is kept only when it is cheaper than the
         same tasks one by one. When nothing pays, ``episode.guard_fallback`` says what runs: the
-        current task alone (``current``) or the incumbent (``sequential``)."""
+        current task alone (``current``) or the incumbent (``sequential``).
+
+        Anticipated tasks whose probability (that product) is below ``episode.min_confidence``
+        are left out before anything is planned: the little they could save is not worth the
+        planning time (the record keeps them under ``guard.left_out``)."""
+        p, run = [], 1.0
+        for c in confidence:
+            run *= c
+            p.append(run)
+        keep = next((i for i, x in enumerate(p) if x < self.ep.min_confidence), len(p))
+        left_out, extra, confidence, p = extra[keep:], extra[:keep], confidence[:keep], p[:keep]
         budget = self.setup.time_limit(1 + len(extra))
         t0, spent = _time.perf_counter(), self.planning_time
         tasks = [tid, *extra]
         n = len(tasks)
         holds = lambda ts, f: all(set(self.goal(t)) <= f for t in ts)  # noqa: E731
+
+        failures: list[PlanResult] = []
 
         def plan_group(facts: frozenset[str], group: list[str], bound: float | None = None,
                        limit: float | None = None) -> tuple[PlanResult | None, frozenset[str]]:
@@ -296,6 +309,7 @@ class Episode:
                 return PlanResult(status="solved", steps=[], cost=0.0), facts
             r = self.solve(State(facts=facts), self.setup.domain.goal_of(group), [], len(group), bound=bound, limit=limit)
             if not r.solved:
+                failures.append(r)
                 return None, facts
             try:
                 return r, (self.world.run(facts, list(r.steps))[-1] if r.steps else facts)
@@ -316,17 +330,23 @@ class Episode:
         # earlier one's goal: then only the current task alone is an option)
         complete = len(pieces) == n and holds(tasks, facts)
         seq_cost = sum(costs) if complete else None
-        # all the tasks jointly
-        joint = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=seq_cost,
-                           limit=max(budget - (_time.perf_counter() - t0), 0.25 * budget))
-        # consecutive groups, the cheapest per prefix
+        if n == 1:  # every anticipated task left out: the current task alone, as the myopic agent
+            result = pieces[0] if pieces else failures[-1]
+            entry = self._entry(tid, tasks, result, [])
+            entry["guard"] = {"sequential": {"cost": seq_cost, "costs": costs, "tasks": tasks[:len(pieces)],
+                                             "planning_time": seq_planning},
+                              "confidence": [], "left_out": left_out, "winner": "alone" if pieces else None}
+            return result if pieces else None
+        # consecutive groups, the cheapest per prefix: small joint problems, mostly planned in a
+        # second or two; they may use half of what is left of the call's budget
         best: list[tuple[float, frozenset[str], list[int], list[PlanStep]] | None] = [None] * (n + 1)
         best[0] = (0.0, self.state.facts, [], [])
+        until = t0 + budget - 0.5 * (budget - (_time.perf_counter() - t0))
         if self.ep.groups > 1 and len(pieces) == n:
             for j in range(1, n + 1):
                 for g in range(1, min(self.ep.groups, j, n - 1) + 1):  # a group of all n: the joint call
                     prev = best[j - g]
-                    left = budget - (_time.perf_counter() - t0)
+                    left = until - _time.perf_counter()
                     if prev is None or (g > 1 and left <= 0):
                         continue
                     r, after = plan_group(prev[1], tasks[j - g:j], limit=None if g == 1 else min(left, self.setup.time_limit(g)))
@@ -334,10 +354,9 @@ class Episode:
                         continue
                     if best[j] is None or prev[0] + r.cost < best[j][0]:
                         best[j] = (prev[0] + r.cost, after, prev[2] + [g], prev[3] + list(r.steps))
-        p, run = [], 1.0
-        for c in confidence:
-            run *= c
-            p.append(run)
+        # all the tasks jointly, with the rest of the budget
+        joint = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=seq_cost,
+                           limit=max(budget - (_time.perf_counter() - t0), 0.25 * budget))
 
         def gain(cost: float, covered: int) -> float:
             return sum(p[i - 1] * costs[i] for i in range(1, covered)) - (cost - costs[0])
@@ -361,6 +380,7 @@ class Episode:
                       "message": joint.message},
             "grouped": {str(j): {"cost": b[0], "groups": b[2]} for j, b in enumerate(best) if j >= 1 and b is not None},
             "confidence": confidence, "gain": {k: v[0] for k, v in options.items()},
+            **({"left_out": left_out} if left_out else {}),
         }
         if not options:
             entry = self._entry(tid, tasks, joint, [])

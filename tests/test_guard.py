@@ -16,10 +16,10 @@ from aa_framework.setup import build
 pytestmark = pytest.mark.slow
 
 
-def household(config: str, **episode):
+def household(config: str, horizon: int = 1, **episode):
     return build(validate_config({
         "domain": "household",
-        "anticipator": {"plugin": "oracle", "horizon": 1, "fallback": None},
+        "anticipator": {"plugin": "oracle", "horizon": horizon, "fallback": None},
         "planner": {"plugin": "fast-downward", "config": config, "time_limit": 20},
         "episode": {"strategy": "chunk", **episode},
     }))
@@ -121,3 +121,22 @@ def test_default_confidence_stands_in_when_the_anticipator_gives_none():
     assert record["anticipations"][0]["confidence"] is None
     assert record["plans"][0]["guard"]["confidence"] == [0.05]
     assert record["plans"][0]["guard"]["winner"] == "alone"
+
+
+def test_tasks_below_min_confidence_are_not_planned_for():
+    base = household("lama-cost-first", horizon=2, min_confidence=0.5)
+    sure_then_unsure = Scripted([CHEAPER_JOINTLY[1], "set_up_laptop"], [0.9, 0.2])  # 0.9, then 0.9 x 0.2 = 0.18
+    record = run_episode(dataclasses.replace(base, anticipator=sure_then_unsure), CHEAPER_JOINTLY, [],
+                         anticipate=True, seed=1)
+    first = record["plans"][0]
+    assert first["guard"]["left_out"] == ["set_up_laptop"]
+    assert first["guard"]["winner"] == "joint" and first["tasks"] == CHEAPER_JOINTLY
+    assert not any(t == "set_up_laptop" for p in record["plans"] for t in p["tasks"])
+    assert not any(s["action"].startswith("(set-up") for s in record["trace"])
+    # a first anticipation below the threshold: the current task alone, one planner call, as the myopic agent
+    unsure = Scripted([CHEAPER_JOINTLY[1]], [0.4])
+    alone = run_episode(dataclasses.replace(base, anticipator=unsure), CHEAPER_JOINTLY[:1], [], anticipate=True, seed=1)
+    myopic = run_episode(base, CHEAPER_JOINTLY[:1], [], anticipate=False, seed=1)
+    assert alone["plans"][0]["guard"] == {**alone["plans"][0]["guard"], "left_out": [CHEAPER_JOINTLY[1]], "winner": "alone"}
+    assert alone["planner_calls"] == myopic["planner_calls"] == 1
+    assert alone["execution_time"] == myopic["execution_time"]
