@@ -77,9 +77,14 @@ class LocalRunner:
             for fut in pending:
                 fut.cancel()
             if pending:
-                for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                procs = [p for p in list((getattr(pool, "_processes", None) or {}).values()) if p.is_alive()]
+                for proc in procs:
+                    proc.terminate()
+                for proc in procs:  # SIGTERM, then SIGKILL for a worker that has not ended in 10 s
+                    proc.join(10)
                     if proc.is_alive():
-                        proc.terminate()
+                        proc.kill()
+                        proc.join(5)
             pool.shutdown(wait=True, cancel_futures=True)
 
 

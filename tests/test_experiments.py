@@ -272,8 +272,8 @@ def test_planning_sweep_pairs_ratios_with_the_myopic_cell(tmp_path):
 def _start(cfg: Path, *args: str, env: dict | None = None) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "aa_framework", "run", str(cfg), "-q", *args],
-        cwd=ROOT, env={**os.environ, "CI": "1", **(env or {})}, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-        text=True, start_new_session=True,
+        cwd=ROOT, env={**os.environ, "CI": "1", "PYTHONFAULTHANDLER": "1", **(env or {})}, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, start_new_session=True,
     )
 
 
@@ -318,7 +318,13 @@ def test_a_killed_sweep_resumes_without_losing_or_repeating(tmp_path, how):
                 proc.wait(timeout=60)
             else:  # to the parent alone, as `kill PID` or a job scheduler does (not the group)
                 proc.send_signal(signal.SIGINT if "ctrl-c" in how else signal.SIGTERM)
-                _, err = proc.communicate(timeout=120)
+                try:
+                    _, err = proc.communicate(timeout=120)
+                except subprocess.TimeoutExpired:  # where is it stuck? (PYTHONFAULTHANDLER: SIGABRT dumps the threads)
+                    masks = [ln for ln in Path(f"/proc/{proc.pid}/status").read_text().splitlines() if ln.startswith("Sig")]
+                    proc.send_signal(signal.SIGABRT)
+                    _, err = proc.communicate(timeout=60)
+                    pytest.fail(f"the run did not stop within 120 s of the signal ({masks}); its threads:\n{err[-6000:]}")
                 assert proc.returncode == 1 and "interrupted" in err, err
                 # and no worker of the run is left running its trial
                 deadline = time.monotonic() + 60
