@@ -315,6 +315,26 @@ def test_lama_cost_first_falls_back_to_lama_first_on_a_goal_it_gets_lost_in(hous
     assert result.planning_time < 10 + 2 * 1.5 + 1  # the limit, two outside kills' grace, validation
 
 
+@pytest.mark.slow
+def test_wastar_restarts_tries_a_cost_aware_first_phase_where_the_greedy_one_is_lost(household):
+    # a day's first seven tasks (routine seed 7: dishes, cleaning) as one goal: the unit-cost
+    # greedy first phase wanders into washing the dishes before collecting them dirty (a dead
+    # end its heuristic does not see) and has no plan after 10 s; the cost-aware one has one at once
+    scene = household.scene("default")
+    tasks = ["collect_dirty_dishes", "load_dishwasher", "run_dishwasher", "collect_cleaning_supplies",
+             "dust_surfaces", "put_away_dishes", "vacuum_floors"]
+    problem = household.problem(scene, scene.state(), household.goal_of(tasks))
+    lost = planner("fast-downward", switch_after=0).solve(problem, 10)
+    assert lost.status == PlanStatus.TIMEOUT, lost.message
+    fd = planner("fast-downward")
+    result = fd.solve(problem, 20)
+    assert "[aa] no first plan within 3 s: the next search" in fd.last_run.log
+    assert_valid(problem, result)
+    # and where the greedy phase finds its plan at once, no second try
+    fd.solve(household.problem(scene, scene.state(), household.goal_of(tasks[:2])), 20)
+    assert "[aa] no first plan" not in fd.last_run.log
+
+
 def test_fallback_must_be_a_known_configuration():
     with pytest.raises(BadInput, match="fallback"):
         planner("fast-downward", config="lama-cost-first", fallback="lama-frist")
