@@ -135,7 +135,7 @@ class EpisodeSection(Section):
         1.0, gt=0, le=1, description="Confidence of an anticipated task when the anticipator gives none."
     )
     min_confidence: float = Field(
-        0.0, ge=0, le=1, description="Guard: anticipated tasks are planned for only while the probability that the "
+        0.4, ge=0, le=1, description="Guard: anticipated tasks are planned for only while the probability that the "
         "anticipation is right up to them (the product of the confidences) is at least this; the rest are left out."
     )
     max_replans: int = Field(5, ge=0, le=MAX_REPLANS, description="Replans after execution failures, per task.")

@@ -84,7 +84,7 @@ def test_the_joint_plan_wins_when_it_is_cheaper():
 
 
 def test_a_low_confidence_anticipation_is_not_acted_on_when_it_does_not_pay():
-    base = household("lama-cost-first")
+    base = household("lama-cost-first", min_confidence=0)  # planned, and weighed
     myopic = run_episode(base, CHEAPER_JOINTLY, [], anticipate=False, seed=1)
     unsure = dataclasses.replace(base, anticipator=Scripted([CHEAPER_JOINTLY[1]], [0.05]))
     record = run_episode(unsure, CHEAPER_JOINTLY, [], anticipate=True, seed=1)
@@ -98,7 +98,7 @@ def test_a_low_confidence_anticipation_is_not_acted_on_when_it_does_not_pay():
 
 
 def test_a_wrong_anticipation_with_low_confidence_costs_nothing():
-    base = household("lama-cost-first")
+    base = household("lama-cost-first", min_confidence=0)
     routine = ["collect_cleaning_supplies", "set_up_laptop"]
     myopic = run_episode(base, routine, [], anticipate=False, seed=1)
     wrong = dataclasses.replace(base, anticipator=Scripted(["dust_surfaces"], [0.1]))
@@ -115,7 +115,7 @@ def test_a_wrong_anticipation_with_low_confidence_costs_nothing():
 
 
 def test_default_confidence_stands_in_when_the_anticipator_gives_none():
-    setup = household("lama-cost-first", default_confidence=0.05)
+    setup = household("lama-cost-first", default_confidence=0.05, min_confidence=0)
     silent = dataclasses.replace(setup, anticipator=Scripted([CHEAPER_JOINTLY[1]]))
     record = run_episode(silent, CHEAPER_JOINTLY, [], anticipate=True, seed=1)
     assert record["anticipations"][0]["confidence"] is None
@@ -124,7 +124,7 @@ def test_default_confidence_stands_in_when_the_anticipator_gives_none():
 
 
 def test_tasks_below_min_confidence_are_not_planned_for():
-    base = household("lama-cost-first", horizon=2, min_confidence=0.5)
+    base = household("lama-cost-first", horizon=2)  # episode.min_confidence 0.4, the default
     sure_then_unsure = Scripted([CHEAPER_JOINTLY[1], "set_up_laptop"], [0.9, 0.2])  # 0.9, then 0.9 x 0.2 = 0.18
     record = run_episode(dataclasses.replace(base, anticipator=sure_then_unsure), CHEAPER_JOINTLY, [],
                          anticipate=True, seed=1)
@@ -134,7 +134,7 @@ def test_tasks_below_min_confidence_are_not_planned_for():
     assert not any(t == "set_up_laptop" for p in record["plans"] for t in p["tasks"])
     assert not any(s["action"].startswith("(set-up") for s in record["trace"])
     # a first anticipation below the threshold: the current task alone, one planner call, as the myopic agent
-    unsure = Scripted([CHEAPER_JOINTLY[1]], [0.4])
+    unsure = Scripted([CHEAPER_JOINTLY[1]], [0.3])
     alone = run_episode(dataclasses.replace(base, anticipator=unsure), CHEAPER_JOINTLY[:1], [], anticipate=True, seed=1)
     myopic = run_episode(base, CHEAPER_JOINTLY[:1], [], anticipate=False, seed=1)
     assert alone["plans"][0]["guard"] == {**alone["plans"][0]["guard"], "left_out": [CHEAPER_JOINTLY[1]], "winner": "alone"}
