@@ -57,8 +57,11 @@ def eai_problems() -> list[Path]:
     return sorted((eai_folder() / "problem_pddl").glob("*/*.pddl"))
 
 
-def household_files(folder: Path) -> list[tuple[str, Path, Path]]:
-    """(label, domain, problem) for the household problems, written into ``folder``."""
+def household_files(folder: Path, ks=(0, 6), seeds=range(5), label: str = "household k={k}") -> list[tuple[str, Path, Path]]:
+    """(label, domain, problem) for the household problems, written into ``folder``: from the
+    default scene's initial state, the first k + 1 tasks of the routine of each seed
+    (``Domain.routine(activities=3, seed=S)``) as one joint goal. ``label`` is formatted with
+    ``k`` and ``seed``."""
     from aa_framework.registry import registry
 
     domain = registry().build("domain", "household")
@@ -66,12 +69,12 @@ def household_files(folder: Path) -> list[tuple[str, Path, Path]]:
     dfile = folder / "household-domain.pddl"
     dfile.write_text(domain.pddl())
     out = []
-    for k in (0, 6):
-        for seed in range(5):
+    for k in ks:
+        for seed in seeds:
             tasks = domain.routine(activities=3, seed=seed)[: k + 1]
             p = folder / f"household-s{seed}-k{k}.pddl"
             p.write_text(domain.problem(scene, scene.state(), domain.goal_of(tasks)).problem)
-            out.append((f"household k={k}", dfile, p))
+            out.append((label.format(k=k, seed=seed), dfile, p))
     return out
 
 

@@ -34,24 +34,14 @@ from pathlib import Path
 
 from aa_framework.planning import load_problem
 from aa_framework.registry import registry
+from fd_driver import household_files  # benchmarks/, beside this script
 
 CONFIGS = ["wastar-restarts", "lama-first", "lama-cost-first", "seq-sat-lama-2011"]
 REFERENCE = "seq-sat-lama-2011"
 
 
 def household(folder: Path) -> list[tuple[str, Path, Path]]:
-    domain = registry().build("domain", "household")
-    scene = domain.scene("default")
-    dfile = folder / "household-domain.pddl"
-    dfile.write_text(domain.pddl())
-    out = []
-    for k in (3, 6):
-        for seed in range(1, 6):
-            tasks = domain.routine(activities=3, seed=seed)[: k + 1]
-            p = folder / f"household-s{seed}-k{k}.pddl"
-            p.write_text(domain.problem(scene, scene.state(), domain.goal_of(tasks)).problem)
-            out.append((f"s{seed} k={k}", dfile, p))
-    return out
+    return household_files(folder, ks=(3, 6), seeds=range(1, 6), label="s{seed} k={k}")
 
 
 def eai(every: int) -> list[tuple[str, Path, Path]]:
