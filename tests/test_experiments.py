@@ -277,6 +277,24 @@ def _start(cfg: Path, *args: str, env: dict | None = None) -> subprocess.Popen:
     )
 
 
+def _stuck(proc: subprocess.Popen) -> str:
+    """What a run that did not stop is doing: its processes, the parent's signal masks, and
+    the parent's threads (SIGABRT with PYTHONFAULTHANDLER set dumps them to stderr)."""
+    status = Path(f"/proc/{proc.pid}/status")
+    masks = [ln for ln in status.read_text().splitlines() if ln.startswith("Sig")] if status.exists() else []
+    tree = subprocess.run(["ps", "-o", "pid,ppid,stat,args", "-g", str(proc.pid)], capture_output=True, text=True).stdout
+    proc.send_signal(signal.SIGABRT)
+    try:
+        _, err = proc.communicate(timeout=30)
+    except subprocess.TimeoutExpired as exc:  # a child still holds the pipes
+        err = exc.stderr.decode(errors="replace") if isinstance(exc.stderr, bytes) else (exc.stderr or "")
+    os.killpg(proc.pid, signal.SIGKILL)
+    text = f"the run did not stop within 120 s of the signal\n{masks}\n{tree}\n{err[-8000:]}"
+    if os.environ.get("AA_STUCK_DUMP"):
+        Path(os.environ["AA_STUCK_DUMP"]).write_text(text)
+    return text
+
+
 def _group_alive(pgid: int) -> bool:
     try:
         os.killpg(pgid, 0)
@@ -320,11 +338,8 @@ def test_a_killed_sweep_resumes_without_losing_or_repeating(tmp_path, how):
                 proc.send_signal(signal.SIGINT if "ctrl-c" in how else signal.SIGTERM)
                 try:
                     _, err = proc.communicate(timeout=120)
-                except subprocess.TimeoutExpired:  # where is it stuck? (PYTHONFAULTHANDLER: SIGABRT dumps the threads)
-                    masks = [ln for ln in Path(f"/proc/{proc.pid}/status").read_text().splitlines() if ln.startswith("Sig")]
-                    proc.send_signal(signal.SIGABRT)
-                    _, err = proc.communicate(timeout=60)
-                    pytest.fail(f"the run did not stop within 120 s of the signal ({masks}); its threads:\n{err[-6000:]}")
+                except subprocess.TimeoutExpired:  # where is it stuck?
+                    pytest.fail(_stuck(proc))
                 assert proc.returncode == 1 and "interrupted" in err, err
                 # and no worker of the run is left running its trial
                 deadline = time.monotonic() + 60
