@@ -330,12 +330,12 @@ class Episode:
         # earlier one's goal: then only the current task alone is an option)
         complete = len(pieces) == n and holds(tasks, facts)
         seq_cost = sum(costs) if complete else None
+        sequential = {"cost": seq_cost, "costs": costs, "tasks": tasks[:len(pieces)], "planning_time": seq_planning}
         if n == 1:  # every anticipated task left out: the current task alone, as the myopic agent
             result = pieces[0] if pieces else failures[-1]
             entry = self._entry(tid, tasks, result, [])
-            entry["guard"] = {"sequential": {"cost": seq_cost, "costs": costs, "tasks": tasks[:len(pieces)],
-                                             "planning_time": seq_planning},
-                              "confidence": [], "left_out": left_out, "winner": "alone" if pieces else None}
+            entry["guard"] = {"sequential": sequential, "confidence": [], "left_out": left_out,
+                              "winner": "alone" if pieces else None}
             return result if pieces else None
         # consecutive groups, the cheapest per prefix: small joint problems, mostly planned in a
         # second or two; they may use half of what is left of the call's budget
@@ -375,7 +375,7 @@ class Episode:
         if joint.solved:
             options["joint"] = (gain(joint.cost, n) if pieces else math.inf, n, joint)
         record = {
-            "sequential": {"cost": seq_cost, "costs": costs, "tasks": tasks[:len(pieces)], "planning_time": seq_planning},
+            "sequential": sequential,
             "joint": {"status": joint.status.value, "cost": joint.cost, "planning_time": joint.planning_time,
                       "message": joint.message},
             "grouped": {str(j): {"cost": b[0], "groups": b[2]} for j, b in enumerate(best) if j >= 1 and b is not None},

@@ -397,7 +397,7 @@ class FastDownward:
         if tr.returncode != 0:
             return EngineRun(tr.returncode, tr.log, tr.wall, tr.returncode is None, cpu=tr.cpu)
         searches = self.search_strings() or [None]
-        log = tr.log
+        log, given_up_cpu = tr.log, 0.0
         for i, search in enumerate(searches):
             left = time_limit - (time.monotonic() - start)
             options = ["--search", search] if search else search_options(self.configuration)
@@ -417,10 +417,10 @@ class FastDownward:
             if not run.gave_up:
                 break
             log += run.log + f"\n[aa] no first plan within {o.switch_after:g} s: the next search\n"
-            tr.cpu = (tr.cpu or 0.0) + (run.cpu or 0.0)
+            given_up_cpu += run.cpu or 0.0
         run.log = log + run.log
         run.wall = time.monotonic() - start
-        run.cpu = (run.cpu or 0.0) + (tr.cpu or 0.0)
+        run.cpu = (run.cpu or 0.0) + (tr.cpu or 0.0) + given_up_cpu
         run.arrivals = {k: v + offset for k, v in run.arrivals.items()}
         return run
 
