@@ -43,7 +43,7 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from aa_framework import PlanningProblem, PlanResult, PlanStatus, hookimpl
-from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine
+from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine, validate
 
 from .fast_downward_worker import POOL, WorkerGone, translate
 
@@ -213,6 +213,11 @@ class FastDownward:
             "rest of the limit (0: never; not with driver: true).")
         bounded: bool = Field(
             False, description="wastar-restarts: bound each phase by the cheapest plan so far (FD's pass_bound).")
+        improve: float = Field(
+            0.0, ge=0, le=3600, description="Seconds at most for making the best plan cheaper after the search, by "
+            "replanning windows of it with the default strategy (aa_framework/improve.py; 0: none). Measured on the "
+            "household joint problems: about 1 % cheaper for 7 to 40 s (docs/performance.md).")
+        improve_window: int = Field(24, ge=2, le=1000, description="improve: the steps of a window (half-overlapping).")
         driver: bool = Field(
             False, description="Run FD's own driver (fast-downward.py) for every call, instead of its translator "
             "in a warm worker process and the search binary directly (same results; slower by the driver's start-up).",
@@ -257,6 +262,7 @@ class FastDownward:
     def __init__(self, options: Options | None = None):
         self.options = options or self.Options()
         self.last_run = None  # the last EngineRun (with plan arrival times), for benchmarks
+        self.last_improvement = None  # the last aa_framework.improve.Improvement (option improve)
         if not self.options.driver:
             POOL.warm()  # the translator worker starts while the caller prepares the problem
 
@@ -336,6 +342,32 @@ class FastDownward:
         return result
 
     def _solve(self, problem: PlanningProblem, time_limit: float) -> PlanResult:
+        result = self._search(problem, time_limit)
+        o = self.options
+        if o.improve > 0 and result.solved and not problem.soft_goals and len(result.steps) > 1:
+            result = self._improve(problem, result)
+        return result
+
+    def _improve(self, problem: PlanningProblem, result: PlanResult) -> PlanResult:
+        """``result`` made cheaper by replanning windows of it (:func:`aa_framework.improve.improve`),
+        each window with the default strategy (cost-aware restarts), for at most ``improve`` seconds."""
+        from aa_framework.improve import improve
+
+        o = self.options
+        windows = FastDownward(o.model_copy(update={"improve": 0.0, "fallback": None, "config": None, "search": None}))
+        start = time.monotonic()
+        steps, report = improve(problem, result.steps, windows.solve, o.improve, window=o.improve_window,
+                                window_limit=max(1.0, o.improve / 4))
+        v = validate(problem, steps) if report.after < report.before else None
+        if v is not None and v.valid and v.cost is not None and v.cost < (result.cost or 0):
+            result = result.model_copy(update={"steps": v.steps_with_costs(steps), "cost": v.cost})
+            note = f"improved by replanning windows: {report.before:g} -> {report.after:g}"
+            result.message = "; ".join(m for m in (result.message, note) if m)
+        result.planning_time += time.monotonic() - start
+        self.last_improvement = report
+        return result
+
+    def _search(self, problem: PlanningProblem, time_limit: float) -> PlanResult:
         start = time.monotonic()
         compiled = compile_soft_goals(problem, integer_costs=True)
         cmd = self.command("domain.pddl", "problem.pddl", time_limit)
