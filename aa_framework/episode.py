@@ -115,6 +115,7 @@ class Episode:
         self._world = None
         self._due: Interruption | None = None
         self._after: dict | None = None  # the interruption waiting for its plan_after
+        self._rest: list[PlanStep] | None = None  # receding: the last plan's steps not carried out
         self.total = len(self.routine)
 
     # ------------------------------------------------------------------ helpers
@@ -273,8 +274,12 @@ class Episode:
           the cheapest such plan (dynamic programming over the task order). Small joint
           problems are where a planner's plans are good; they are planned first, with at most
           half of what is left of the call's budget;
+        - ``kept`` (``strategy: receding`` only): the last plan's steps that were not carried out
+          (it ran only up to the previous task's goal), when they still run from this state, then
+          the tasks they do not do, one after another (:meth:`_kept`); without it a receding
+          agent would throw away a good joint plan for a worse one at the next task;
         - ``joint``: all the tasks planned as one joint goal, with the rest of the call's budget
-          and the incumbent's cost as the problem's ``bound``.
+          and the cheapest of the incumbent and ``kept`` as the problem's ``bound``.
 
         The plan kept is the one of highest expected gain over ``alone``: for a plan that does
         the current task and the anticipated tasks 1..j-1 at cost C, ``sum(p_i c_i) - (C - c_0)``,
@@ -331,6 +336,7 @@ class Episode:
         complete = len(pieces) == n and holds(tasks, facts)
         seq_cost = sum(costs) if complete else None
         sequential = {"cost": seq_cost, "costs": costs, "tasks": tasks[:len(pieces)], "planning_time": seq_planning}
+        kept = self._kept(tasks, plan_group, holds) if n > 1 and complete else None
         if n == 1:  # every anticipated task left out: the current task alone, as the myopic agent
             result = pieces[0] if pieces else failures[-1]
             entry = self._entry(tid, tasks, result, [])
@@ -355,7 +361,8 @@ class Episode:
                     if best[j] is None or prev[0] + r.cost < best[j][0]:
                         best[j] = (prev[0] + r.cost, after, prev[2] + [g], prev[3] + list(r.steps))
         # all the tasks jointly, with the rest of the budget
-        joint = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=seq_cost,
+        bound = min(seq_cost, kept.cost) if kept is not None else seq_cost
+        joint = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=bound,
                            limit=max(budget - (_time.perf_counter() - t0), 0.25 * budget))
 
         def gain(cost: float, covered: int) -> float:
@@ -372,10 +379,13 @@ class Episode:
         if grouped:
             g_gain, j, b = max(grouped, key=lambda x: (x[0], x[1]))
             options["grouped"] = (g_gain, j, PlanResult(status="solved", steps=b[3], cost=b[0]))
+        if kept is not None:
+            options["kept"] = (gain(kept.cost, n), n, kept)
         if joint.solved:
             options["joint"] = (gain(joint.cost, n) if pieces else math.inf, n, joint)
         record = {
             "sequential": sequential,
+            **({"kept": {"cost": kept.cost, "length": kept.length}} if kept is not None else {}),
             "joint": {"status": joint.status.value, "cost": joint.cost, "planning_time": joint.planning_time,
                       "message": joint.message},
             "grouped": {str(j): {"cost": b[0], "groups": b[2]} for j, b in enumerate(best) if j >= 1 and b is not None},
@@ -388,10 +398,10 @@ class Episode:
             return None
         prefer = "sequential" if self.ep.guard_fallback == "sequential" and "sequential" in options else "alone"
         winner = prefer if prefer in options else next(iter(options))
-        for name in ("joint", "grouped"):  # a plan that does more only when it strictly pays more
+        for name in ("kept", "joint", "grouped"):  # a plan that does more only when it strictly pays more
             if name in options and options[name][0] > options[winner][0]:
                 winner = name
-        if winner not in ("grouped", "joint") and "sequential" in options and options["sequential"][0] > options[winner][0]:
+        if winner not in ("grouped", "joint", "kept") and "sequential" in options and options["sequential"][0] > options[winner][0]:
             winner = "sequential"
         _, covered, result = options[winner]
         if winner == "grouped":
@@ -404,6 +414,34 @@ class Episode:
         entry = self._entry(tid, tasks[:covered], result, [])
         entry["guard"] = {**record, "winner": winner}
         return result
+
+    def _kept(self, tasks: list[str], plan_group, holds) -> PlanResult | None:
+        """Receding: the last plan's steps not carried out, when they still run from this state
+        and do the first of ``tasks``, then the tasks they do not do, one after another (the
+        ``kept`` candidate of :meth:`guarded`: the receding agent keeps its plan unless a new
+        one pays more). None when there is no such rest, or it no longer runs."""
+        rest, self._rest = self._rest, None
+        if not rest:
+            return None
+        try:
+            facts = self.world.run(self.state.facts, rest)[-1]
+        except Exception:  # the state is not the one the plan expected
+            return None
+        done = 0
+        while done < len(tasks) and holds(tasks[:done + 1], facts):
+            done += 1
+        if done == 0:
+            return None
+        steps, cost = list(rest), sum(s.cost for s in rest)
+        for t in tasks[done:]:
+            r, facts = plan_group(facts, [t])
+            if r is None:
+                return None
+            steps += list(r.steps)
+            cost += r.cost
+        if not holds(tasks, facts):
+            return None
+        return PlanResult(status="solved", steps=steps, cost=cost, message="the last plan, kept")
 
     # ------------------------------------------------------------------ acting
     def execute(self, steps: list[PlanStep], tid: str, task_no: int) -> ExecutionResult:
@@ -531,11 +569,14 @@ class Episode:
                     return
                 steps = list(result.steps)
                 planned_extra = len(self.plans[-1]["tasks"]) > 1
+                self._rest = None
                 if self.ep.strategy == "receding" and planned_extra:
                     cut = self.world.first_achieving(self.state.facts, steps, goal)
                     if cut is not None:
-                        steps = steps[:cut]
+                        steps, self._rest = steps[:cut], steps[cut:] or None
                 res = self.execute(steps, tid, task_no)
+                if res.status != "completed":
+                    self._rest = None
                 if res.status == "interrupted":
                     due = self._take_due()
                     done_idx = len(res.trace)

@@ -140,3 +140,27 @@ def test_tasks_below_min_confidence_are_not_planned_for():
     assert alone["plans"][0]["guard"] == {**alone["plans"][0]["guard"], "left_out": [CHEAPER_JOINTLY[1]], "winner": "alone"}
     assert alone["planner_calls"] == myopic["planner_calls"] == 1
     assert alone["execution_time"] == myopic["execution_time"]
+
+
+def test_the_receding_agent_keeps_the_rest_of_its_plan_unless_a_new_one_pays_more():
+    # the first call plans the supplies, the dusting and the vacuuming jointly (a trip saved)
+    # and carries it out up to the supplies' goal; at the next task the rest of that plan is
+    # the `kept` candidate beside the new plans from where the agent is, and it wins: planned
+    # anew from there, the dusting and vacuuming save nothing over doing them one by one
+    routine = [*CHEAPER_JOINTLY, "vacuum_floors"]
+    record = run_episode(household("lama-cost-first", horizon=2, strategy="receding"), routine, [], anticipate=True, seed=1)
+    chunk = run_episode(household("lama-cost-first", horizon=2), routine, [], anticipate=True, seed=1)
+    myopic = run_episode(household("lama-cost-first"), routine, [], anticipate=False, seed=1)
+    assert record["status"] == chunk["status"] == myopic["status"] == "ok"
+    first, second = record["plans"][0], record["plans"][1]
+    assert first["guard"]["winner"] == "joint" and first["tasks"] == routine
+    carried = [s["action"] for s in record["trace"] if s["task"] == routine[0]]
+    rest = first["steps"][len(carried):]
+    assert carried == first["steps"][:len(carried)] and rest
+    guard = second["guard"]
+    assert second["task"] == routine[1] and guard["winner"] == "kept"
+    assert guard["gain"]["kept"] > max(guard["gain"]["joint"], guard["gain"]["sequential"])
+    assert second["steps"] == rest and guard["kept"]["cost"] == second["cost"] == first["cost"] - sum(
+        s["duration"] for s in record["trace"] if s["task"] == routine[0])
+    # so the receding agent pays what the chunk agent pays for the joint plan, less than the myopic one
+    assert record["execution_time"] == chunk["execution_time"] == first["cost"] < myopic["execution_time"]
