@@ -32,6 +32,7 @@ from typing import Callable
 
 from .model import PlanningProblem, PlanResult, PlanStep
 from .pddl import write_problem
+from .planning import checked
 from .simulation import StepError, World
 
 Solve = Callable[[PlanningProblem, float], PlanResult]
@@ -108,23 +109,16 @@ class Improvement:
 
 
 def improve(problem: PlanningProblem, steps: list[PlanStep], solve: Solve, time_limit: float, *,
-            window: int = 12, domain_name: str | None = None, objects: dict[str, str] | None = None,
-            numeric: dict[str, float] | None = None, init: frozenset[str] | None = None,
-            goal_expr: list | None = None, window_limit: float = 5.0) -> tuple[list[PlanStep], Improvement]:
+            window: int = 24, window_limit: float = 5.0) -> tuple[list[PlanStep], Improvement]:
     """A plan at most as dear as ``steps`` (valid for ``problem``), found by replanning windows
     of ``window`` steps (half-overlapping) with ``solve(window_problem, seconds)`` within
     ``time_limit`` seconds; each window gets at most ``window_limit`` of them. Passes repeat
     while one improves the plan."""
-    from .planning import checked  # planning imports this module's users, not the other way
-
     start = time.monotonic()
     pair = checked(problem)
     p = pair.problem
-    world = World(problem.domain, where=problem.domain_path or "domain.pddl",
-                  objects=objects if objects is not None else p.objects,
-                  numeric=numeric if numeric is not None else p.numeric)
-    init = init if init is not None else frozenset(p.init)
-    goal_expr = goal_expr if goal_expr is not None else p.goal_expr
+    world = World(problem.domain, where=problem.domain_path or "domain.pddl", objects=p.objects, numeric=p.numeric)
+    init, goal_expr = frozenset(p.init), p.goal_expr
     plan = list(steps)
     costs = [world.cost(s) for s in plan]
     report = Improvement(before=sum(costs), after=sum(costs))
@@ -148,7 +142,7 @@ def improve(problem: PlanningProblem, steps: list[PlanStep], solve: Solve, time_
             if old <= 0:
                 i += stride
                 continue
-            text = write_problem(domain_name or p.domain, p.objects, facts[i], [], numeric=p.numeric,
+            text = write_problem(p.domain, p.objects, facts[i], [], numeric=p.numeric,
                                  name="window", goal_text=window_goal(facts[j], need[j]))
             sub = problem.model_copy(update={"problem": text, "soft_goals": [], "bound": old, "problem_path": None,
                                              "name": f"{problem.name}-window"})
