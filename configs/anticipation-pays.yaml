@@ -8,7 +8,9 @@
 #   aa run configs/anticipation-pays.yaml -j 2                    (about an hour on 2 cores)
 #   aa run configs/anticipation-pays.yaml -j 2 --set experiment.sweep.planner.config=[wastar-restarts] \
 #       --set experiment.sweep.episode.guard=[true] -o runs/anticipation-pays-default   (the shipped cell)
-#   (the same with --set anticipator=markov -o runs/anticipation-pays-markov: a real anticipator;
+#   (the same with --set "experiment.sweep.episode.strategy=[chunk,receding]" -o runs/receding: the receding
+#   agent beside the chunk one, docs/episodes.md;
+#   the same with --set anticipator=markov -o runs/anticipation-pays-markov: a real anticipator;
 #   with --set experiment.sweep.routine.seed=[11,12,13,14,15]: days it was not tuned on)
 #   .venv/bin/python benchmarks/ceiling.py runs/anticipation-pays   the whole day as one plan, beside
 
