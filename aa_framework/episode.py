@@ -484,6 +484,7 @@ class Episode:
     # ------------------------------------------------------------------ interruptions
     def interrupt(self, intr: Interruption, observed: list[str], pending: deque, current: str | None,
                   remaining: list[str]) -> None:
+        self._rest = None  # the routine changes: the last plan's rest was made for the old one
         rec: dict[str, Any] = {
             "after_step": self.steps, "requested_after_step": intr.after_step, "time": self.time,
             "prompt": intr.prompt, "task": current, "tasks_before": ([current] if current else []) + list(pending),
