@@ -121,10 +121,12 @@ def improve(problem: PlanningProblem, steps: list[PlanStep], solve: Solve, time_
     init, goal_expr = frozenset(p.init), p.goal_expr
     plan = list(steps)
     costs = [world.cost(s) for s in plan]
+    facts, reads = states(world, init, plan)
+    need = needs(world, goal_expr, facts, reads)  # the states and needs change only with the plan
     report = Improvement(before=sum(costs), after=sum(costs))
     stride = max(1, window // 2)
-    improved_in_pass = True
-    while improved_in_pass:
+    improved_in_pass, out_of_time = True, False
+    while improved_in_pass and not out_of_time:
         improved_in_pass = False
         report.passes += 1
         i = 0
@@ -132,12 +134,9 @@ def improve(problem: PlanningProblem, steps: list[PlanStep], solve: Solve, time_
             left = time_limit - (time.monotonic() - start)
             if left <= 0.05:
                 report.notes.append("time limit")
-                report.after = sum(costs)
-                report.seconds = time.monotonic() - start
-                return plan, report
+                out_of_time = True
+                break
             j = min(len(plan), i + window)
-            facts, reads = states(world, init, plan)
-            need = needs(world, goal_expr, facts, reads)
             old = sum(costs[i:j])
             if old <= 0:
                 i += stride
@@ -151,12 +150,13 @@ def improve(problem: PlanningProblem, steps: list[PlanStep], solve: Solve, time_
             if result.solved and result.cost is not None and result.cost < old - 1e-9:
                 candidate = plan[:i] + list(result.steps) + plan[j:]
                 try:
-                    check, _ = states(world, init, candidate)
+                    check, check_reads = states(world, init, candidate)
                 except StepError as exc:  # cannot happen by construction; keep the old plan if it does
                     report.notes.append(f"window {i}..{j}: spliced plan breaks: {exc}")
                 else:
                     if world.holds(goal_expr, check[-1], {}):
-                        plan = candidate
+                        plan, facts, reads = candidate, check, check_reads
+                        need = needs(world, goal_expr, facts, reads)
                         costs = [world.cost(s) for s in plan]
                         report.improved += 1
                         improved_in_pass = True
