@@ -321,14 +321,19 @@ class Episode:
             except Exception:  # the executor's world may differ from the planner's
                 return None, facts
 
+        def one_by_one(facts: frozenset[str], group: list[str]) -> tuple[list[PlanResult], frozenset[str]]:
+            """Plans for ``group``'s tasks one after another from ``facts``, up to the first that
+            fails, and the state they leave."""
+            out = []
+            for t in group:
+                r, facts = plan_group(facts, [t])
+                if r is None:
+                    break
+                out.append(r)
+            return out, facts
+
         # the incumbent: one task after another
-        pieces: list[PlanResult] = []
-        facts = self.state.facts
-        for t in tasks:
-            r, facts = plan_group(facts, [t])
-            if r is None:
-                break
-            pieces.append(r)
+        pieces, facts = one_by_one(self.state.facts, tasks)
         seq_planning = self.planning_time - spent
         costs = [r.cost for r in pieces]
         # a chunk only when every task's goal still holds at its end (a later task may undo an
@@ -336,7 +341,7 @@ class Episode:
         complete = len(pieces) == n and holds(tasks, facts)
         seq_cost = sum(costs) if complete else None
         sequential = {"cost": seq_cost, "costs": costs, "tasks": tasks[:len(pieces)], "planning_time": seq_planning}
-        kept = self._kept(tasks, plan_group, holds) if n > 1 and complete else None
+        kept = self._kept(tasks, one_by_one, holds) if n > 1 and complete else None
         if n == 1:  # every anticipated task left out: the current task alone, as the myopic agent
             result = pieces[0] if pieces else failures[-1]
             entry = self._entry(tid, tasks, result, [])
@@ -415,7 +420,7 @@ class Episode:
         entry["guard"] = {**record, "winner": winner}
         return result
 
-    def _kept(self, tasks: list[str], plan_group, holds) -> PlanResult | None:
+    def _kept(self, tasks: list[str], one_by_one, holds) -> PlanResult | None:
         """Receding: the last plan's steps not carried out, when they still run from this state
         and do the first of ``tasks``, then the tasks they do not do, one after another (the
         ``kept`` candidate of :meth:`guarded`: the receding agent keeps its plan unless a new
@@ -432,15 +437,11 @@ class Episode:
             done += 1
         if done == 0:
             return None
-        steps, cost = list(rest), sum(s.cost for s in rest)
-        for t in tasks[done:]:
-            r, facts = plan_group(facts, [t])
-            if r is None:
-                return None
-            steps += list(r.steps)
-            cost += r.cost
-        if not holds(tasks, facts):
+        tail, facts = one_by_one(facts, tasks[done:])
+        if len(tail) < len(tasks) - done or not holds(tasks, facts):
             return None
+        steps = [*rest, *(s for r in tail for s in r.steps)]
+        cost = sum(s.cost for s in rest) + sum(r.cost for r in tail)
         return PlanResult(status="solved", steps=steps, cost=cost, message="the last plan, kept")
 
     # ------------------------------------------------------------------ acting
