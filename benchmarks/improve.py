@@ -3,13 +3,16 @@
     .venv/bin/python benchmarks/improve.py                       # household joint problems, k = 6, seeds 0..4
     .venv/bin/python benchmarks/improve.py --config lama-first   # the same from lama-first's plans
     .venv/bin/python benchmarks/improve.py --windows 10 20 --window-search astar-lmcut wastar-2
+    .venv/bin/python benchmarks/improve.py --start sequential   # improve the tasks one by one instead
 
 For each household problem (the default scene's initial state, the first k + 1 tasks of
 ``Domain.routine(activities=3, seed=S)`` as one joint goal; the same files as
 benchmarks/fd_driver.py) and, for comparison, the same tasks planned one after another (what
 the myopic agent would do): the fast-downward plugin's default search (wastar-restarts, no
 improvement; ``--config`` another), then :func:`aa_framework.improve.improve` on its plan with each window size and
-window search. Prints a Markdown table and writes every run to ``--out`` (JSON).
+window search; with ``--start sequential``, on the plan of the tasks one after another instead
+(the guard's incumbent: windows that cross a task's end may merge the two tasks' trips).
+Prints a Markdown table and writes every run to ``--out`` (JSON).
 """
 
 from __future__ import annotations
@@ -58,6 +61,8 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=30.0, help="the joint search's limit, x (k + 1)")
     ap.add_argument("--improve-limit", type=float, default=120.0, help="seconds for the improvement")
     ap.add_argument("--window-limit", type=float, default=10.0)
+    ap.add_argument("--start", choices=["joint", "sequential"], default="joint",
+                    help="the plan whose windows are replanned (default: the joint search's)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "improve.json")
     args = ap.parse_args()
     os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
@@ -84,22 +89,24 @@ def main() -> None:
 
             world = World(problem.domain, scene)
             state = scene.state().facts
-            seq = 0.0
+            seq, seq_steps = 0.0, []
             for task in domain.routine(activities=3, seed=seed)[: k + 1]:
                 one = domain.problem(scene, State(facts=state), domain.goal_of([task]))
                 r = planner.solve(one, args.time_limit)
                 seq += r.cost or 0.0
+                seq_steps += list(r.steps)
                 for s in r.steps:
                     state = world.apply(frozenset(state), s)
             t0 = time.monotonic()
             joint = joint_planner.solve(problem, args.time_limit * (k + 1))
             t_joint = time.monotonic() - t0
             row = {"problem": label, "k": k, "seed": seed, "sequential": seq, "joint": joint.cost,
-                   "joint_seconds": round(t_joint, 2), "length": joint.length, "improved": {}}
+                   "joint_seconds": round(t_joint, 2), "length": joint.length, "start": args.start, "improved": {}}
             print(f"{label}: sequential {seq:g}, joint {joint.cost:g} ({joint.length} steps, {t_joint:.1f} s)", flush=True)
             for kind in args.window_search:
                 for w in args.windows:
-                    steps, rep = improve(problem, joint.steps, window_solver(kind), args.improve_limit,
+                    start = joint.steps if args.start == "joint" else seq_steps
+                    steps, rep = improve(problem, start, window_solver(kind), args.improve_limit,
                                          window=w, window_limit=args.window_limit)
                     row["improved"][f"{kind}/w{w}"] = rep.as_dict()
                     print(f"  {kind} window {w}: {rep.before:g} -> {rep.after:g} in {rep.seconds:.1f} s "
@@ -107,7 +114,7 @@ def main() -> None:
             rows.append(row)
     print()
     keys = [f"{kind}/w{w}" for kind in args.window_search for w in args.windows]
-    print("| k | problems | joint / sequential | " + " | ".join(f"{x} / sequential (s)" for x in keys) + " |")
+    print("| k | problems | joint / sequential | " + " | ".join(f"{args.start} {x} / sequential (s)" for x in keys) + " |")
     print("|---|---|---|" + "---|" * len(keys))
     for k in args.ks:
         rs = [r for r in rows if r["k"] == k]
@@ -116,7 +123,8 @@ def main() -> None:
         for key in keys:
             ratio = statistics.mean(r["improved"][key]["after"] / r["sequential"] for r in rs)
             secs = statistics.median(r["improved"][key]["seconds"] for r in rs)
-            cells.append(f"{ratio:.3f} ({secs:.1f})")
+            both = statistics.mean(min(r["joint"], r["improved"][key]["after"]) / r["sequential"] for r in rs)
+            cells.append(f"{ratio:.3f} ({secs:.1f}; the cheaper of it and joint {both:.3f})")
         print(f"| {k} | {len(rs)} | {base:.3f} | " + " | ".join(cells) + " |")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     runs = json.loads(args.out.read_text()) if args.out.exists() else []
