@@ -127,6 +127,10 @@ class EpisodeSection(Section):
         3, ge=1, le=16, description="Guard: also plan the tasks in consecutive groups of at most this many, each "
         "group jointly, and keep the cheapest grouping (1: not at all)."
     )
+    merge: float = Field(
+        0.0, ge=0, le=600, description="Guard: seconds at most for making the tasks-one-by-one plan cheaper by "
+        "replanning windows of it (aa_framework/improve.py), a candidate beside the joint plan (0: none)."
+    )
     guard_fallback: Literal["sequential", "current"] = Field(
         "current", description="What runs when the joint plan does not pay: the incumbent (the tasks one after "
         "another, as a chunk) or only the current task (the next task then plans afresh)."

@@ -278,8 +278,11 @@ class Episode:
           (it ran only up to the previous task's goal), when they still run from this state, then
           the tasks they do not do, one after another (:meth:`_kept`); without it a receding
           agent would throw away a good joint plan for a worse one at the next task;
+        - ``merged`` (``episode.merge`` seconds, off by default): the incumbent with windows of
+          its steps replanned (:func:`aa_framework.improve.improve`), so that a window across
+          a task's end may merge two tasks' trips (:meth:`_merged`);
         - ``joint``: all the tasks planned as one joint goal, with the rest of the call's budget
-          and the cheapest of the incumbent and ``kept`` as the problem's ``bound``.
+          and the cheapest of the incumbent, ``kept`` and ``merged`` as the problem's ``bound``.
 
         The plan kept is the one of highest expected gain over ``alone``: for a plan that does
         the current task and the anticipated tasks 1..j-1 at cost C, ``sum(p_i c_i) - (C - c_0)``,
@@ -342,6 +345,7 @@ class Episode:
         seq_cost = sum(costs) if complete else None
         sequential = {"cost": seq_cost, "costs": costs, "tasks": tasks[:len(pieces)], "planning_time": seq_planning}
         kept = self._kept(tasks, one_by_one, holds) if n > 1 and complete else None
+        merged = self._merged(tasks, pieces) if n > 1 and complete and self.ep.merge > 0 else None
         if n == 1:  # every anticipated task left out: the current task alone, as the myopic agent
             result = pieces[0] if pieces else failures[-1]
             entry = self._entry(tid, tasks, result, [])
@@ -366,7 +370,7 @@ class Episode:
                     if best[j] is None or prev[0] + r.cost < best[j][0]:
                         best[j] = (prev[0] + r.cost, after, prev[2] + [g], prev[3] + list(r.steps))
         # all the tasks jointly, with the rest of the budget
-        bound = min(seq_cost, kept.cost) if kept is not None else seq_cost
+        bound = min([seq_cost] + [c.cost for c in (kept, merged) if c is not None])
         joint = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=bound,
                            limit=max(budget - (_time.perf_counter() - t0), 0.25 * budget))
 
@@ -386,11 +390,15 @@ class Episode:
             options["grouped"] = (g_gain, j, PlanResult(status="solved", steps=b[3], cost=b[0]))
         if kept is not None:
             options["kept"] = (gain(kept.cost, n), n, kept)
+        if merged is not None:
+            options["merged"] = (gain(merged.cost, n), n, merged)
         if joint.solved:
             options["joint"] = (gain(joint.cost, n) if pieces else math.inf, n, joint)
         record = {
             "sequential": sequential,
             **({"kept": {"cost": kept.cost, "length": kept.length}} if kept is not None else {}),
+            **({"merged": {"cost": merged.cost, "length": merged.length, "planning_time": merged.planning_time}}
+               if merged is not None else {}),
             "joint": {"status": joint.status.value, "cost": joint.cost, "planning_time": joint.planning_time,
                       "message": joint.message},
             "grouped": {str(j): {"cost": b[0], "groups": b[2]} for j, b in enumerate(best) if j >= 1 and b is not None},
@@ -403,10 +411,10 @@ class Episode:
             return None
         prefer = "sequential" if self.ep.guard_fallback == "sequential" and "sequential" in options else "alone"
         winner = prefer if prefer in options else next(iter(options))
-        for name in ("kept", "joint", "grouped"):  # a plan that does more only when it strictly pays more
+        for name in ("kept", "merged", "joint", "grouped"):  # a plan that does more only when it strictly pays more
             if name in options and options[name][0] > options[winner][0]:
                 winner = name
-        if winner not in ("grouped", "joint", "kept") and "sequential" in options and options["sequential"][0] > options[winner][0]:
+        if winner not in ("grouped", "joint", "kept", "merged") and "sequential" in options and options["sequential"][0] > options[winner][0]:
             winner = "sequential"
         _, covered, result = options[winner]
         if winner == "grouped":
@@ -443,6 +451,30 @@ class Episode:
         steps = [*rest, *(s for r in tail for s in r.steps)]
         cost = sum(s.cost for s in rest) + sum(r.cost for r in tail)
         return PlanResult(status="solved", steps=steps, cost=cost, message="the last plan, kept")
+
+    def _merged(self, tasks: list[str], pieces: list[PlanResult]) -> PlanResult | None:
+        """The tasks one after another (``pieces``) with windows of that plan replanned by the
+        planner (:func:`aa_framework.improve.improve`, ``episode.merge`` seconds at most): a
+        window across a task's end may merge two tasks' trips. The ``merged`` candidate of
+        :meth:`guarded`; None when no window got cheaper."""
+        from .improve import improve
+        from .planning import validate
+
+        t0 = _time.perf_counter()
+        steps = [s for r in pieces for s in r.steps]
+        problem = self.setup.domain.problem(self.setup.scene, self.state, self.setup.domain.goal_of(tasks))
+        try:
+            new, report = improve(problem, steps, self.setup.planner.solve, self.ep.merge,
+                                  window_limit=max(1.0, self.ep.merge / 4))
+            v = validate(problem, new) if report.after < report.before else None
+        except Exception:  # a domain the project's simulator cannot replay: no such candidate
+            v = None
+        seconds = _time.perf_counter() - t0
+        self.planning_time += seconds
+        if v is None or not v.valid or v.cost is None or v.cost >= report.before:
+            return None
+        return PlanResult(status="solved", steps=v.steps_with_costs(new), cost=v.cost, planning_time=seconds,
+                          message=f"the tasks one by one, windows replanned: {report.before:g} -> {v.cost:g}")
 
     # ------------------------------------------------------------------ acting
     def execute(self, steps: list[PlanStep], tid: str, task_no: int) -> ExecutionResult:

@@ -83,6 +83,27 @@ def test_the_joint_plan_wins_when_it_is_cheaper():
     assert record["planning_time"] == pytest.approx(sum(p["planning_time"] for p in record["plans"]))
 
 
+def test_the_merged_candidate_is_the_tasks_one_by_one_with_windows_replanned():
+    # collecting the supplies, then dusting: one by one the agent walks twice; a window over
+    # both tasks' steps (the whole plan here) merges the trips, as the joint plan does
+    setup = household("lama-cost-first", merge=10)
+    record = run_episode(setup, CHEAPER_JOINTLY, [], anticipate=True, seed=1)
+    myopic = run_episode(setup, CHEAPER_JOINTLY, [], anticipate=False, seed=1)
+    guard = record["plans"][0]["guard"]
+    assert guard["merged"]["cost"] < guard["sequential"]["cost"] == myopic["execution_time"]
+    assert guard["gain"]["merged"] == pytest.approx(guard["sequential"]["cost"] - guard["merged"]["cost"])
+    # the cheaper of it and the joint plan runs (merged first: the joint plan only if it pays strictly more)
+    assert guard["winner"] == ("joint" if guard["joint"]["cost"] < guard["merged"]["cost"] else "merged")
+    assert record["execution_time"] == min(guard["merged"]["cost"], guard["joint"]["cost"]) == record["plans"][0]["cost"]
+    assert record["planning_time"] == pytest.approx(sum(p["planning_time"] for p in record["plans"]))
+    # where no window gets cheaper there is no such candidate
+    dearer = run_episode(household("lama-first", merge=10), DEARER_JOINTLY, [], anticipate=True, seed=1)
+    assert "merged" not in dearer["plans"][0]["guard"] and dearer["plans"][0]["guard"]["winner"] == "alone"
+    # and by default none is planned
+    plain = run_episode(household("lama-cost-first"), CHEAPER_JOINTLY, [], anticipate=True, seed=1)
+    assert "merged" not in plain["plans"][0]["guard"] and "merged" not in plain["plans"][0]["guard"]["gain"]
+
+
 def test_a_low_confidence_anticipation_is_not_acted_on_when_it_does_not_pay():
     base = household("lama-cost-first", min_confidence=0)  # planned, and weighed
     myopic = run_episode(base, CHEAPER_JOINTLY, [], anticipate=False, seed=1)
