@@ -411,10 +411,11 @@ class Episode:
             return None
         prefer = "sequential" if self.ep.guard_fallback == "sequential" and "sequential" in options else "alone"
         winner = prefer if prefer in options else next(iter(options))
-        for name in ("kept", "merged", "joint", "grouped"):  # a plan that does more only when it strictly pays more
+        doing_more = ("kept", "merged", "joint", "grouped")
+        for name in doing_more:  # a plan that does more only when it strictly pays more
             if name in options and options[name][0] > options[winner][0]:
                 winner = name
-        if winner not in ("grouped", "joint", "kept", "merged") and "sequential" in options and options["sequential"][0] > options[winner][0]:
+        if winner not in doing_more and "sequential" in options and options["sequential"][0] > options[winner][0]:
             winner = "sequential"
         _, covered, result = options[winner]
         if winner == "grouped":
@@ -457,24 +458,21 @@ class Episode:
         planner (:func:`aa_framework.improve.improve`, ``episode.merge`` seconds at most): a
         window across a task's end may merge two tasks' trips. The ``merged`` candidate of
         :meth:`guarded`; None when no window got cheaper."""
-        from .improve import improve
-        from .planning import validate
+        from .improve import cheaper
 
         t0 = _time.perf_counter()
         steps = [s for r in pieces for s in r.steps]
         problem = self.setup.domain.problem(self.setup.scene, self.state, self.setup.domain.goal_of(tasks))
         try:
-            new, report = improve(problem, steps, self.setup.planner.solve, self.ep.merge,
-                                  window_limit=max(1.0, self.ep.merge / 4))
-            v = validate(problem, new) if report.after < report.before else None
+            new, cost, report = cheaper(problem, steps, self.setup.planner.solve, self.ep.merge)
         except Exception:  # a domain the project's simulator cannot replay: no such candidate
-            v = None
+            new = None
         seconds = _time.perf_counter() - t0
         self.planning_time += seconds
-        if v is None or not v.valid or v.cost is None or v.cost >= report.before:
+        if new is None:
             return None
-        return PlanResult(status="solved", steps=v.steps_with_costs(new), cost=v.cost, planning_time=seconds,
-                          message=f"the tasks one by one, windows replanned: {report.before:g} -> {v.cost:g}")
+        return PlanResult(status="solved", steps=new, cost=cost, planning_time=seconds,
+                          message=f"the tasks one by one, windows replanned: {report.before:g} -> {cost:g}")
 
     # ------------------------------------------------------------------ acting
     def execute(self, steps: list[PlanStep], tid: str, task_no: int) -> ExecutionResult:

@@ -164,3 +164,17 @@ def improve(problem: PlanningProblem, steps: list[PlanStep], solve: Solve, time_
     report.after = sum(costs)
     report.seconds = time.monotonic() - start
     return plan, report
+
+
+def cheaper(problem: PlanningProblem, steps: list[PlanStep], solve: Solve, seconds: float, *,
+            window: int = 24) -> tuple[list[PlanStep] | None, float | None, Improvement]:
+    """:func:`improve` with ``seconds`` (a quarter of them at most a window), the result
+    validated by :func:`aa_framework.planning.validate`: (its steps with their costs, its cost,
+    the report) when it is valid and cheaper than ``steps``, else (None, None, the report)."""
+    from .planning import validate
+
+    new, report = improve(problem, steps, solve, seconds, window=window, window_limit=max(1.0, seconds / 4))
+    v = validate(problem, new) if report.after < report.before else None
+    if v is None or not v.valid or v.cost is None or v.cost >= report.before:
+        return None, None, report
+    return v.steps_with_costs(new), v.cost, report

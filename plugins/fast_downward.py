@@ -43,7 +43,7 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from aa_framework import PlanningProblem, PlanResult, PlanStatus, hookimpl
-from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine, validate
+from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine
 
 from .fast_downward_worker import POOL, WorkerGone, translate
 
@@ -351,16 +351,14 @@ class FastDownward:
     def _improve(self, problem: PlanningProblem, result: PlanResult) -> PlanResult:
         """``result`` made cheaper by replanning windows of it (:func:`aa_framework.improve.improve`),
         each window with the default strategy (cost-aware restarts), for at most ``improve`` seconds."""
-        from aa_framework.improve import improve
+        from aa_framework.improve import cheaper
 
         o = self.options
         windows = FastDownward(o.model_copy(update={"improve": 0.0, "fallback": None, "config": None, "search": None}))
         start = time.monotonic()
-        steps, report = improve(problem, result.steps, windows.solve, o.improve, window=o.improve_window,
-                                window_limit=max(1.0, o.improve / 4))
-        v = validate(problem, steps) if report.after < report.before else None
-        if v is not None and v.valid and v.cost is not None and v.cost < (result.cost or 0):
-            result = result.model_copy(update={"steps": v.steps_with_costs(steps), "cost": v.cost})
+        steps, cost, report = cheaper(problem, result.steps, windows.solve, o.improve, window=o.improve_window)
+        if steps is not None and cost < (result.cost or 0):
+            result = result.model_copy(update={"steps": steps, "cost": cost})
             note = f"improved by replanning windows: {report.before:g} -> {report.after:g}"
             result.message = "; ".join(m for m in (result.message, note) if m)
         result.planning_time += time.monotonic() - start
