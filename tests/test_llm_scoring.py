@@ -66,6 +66,33 @@ def test_a_repeating_routine_ranks_its_next_task_first(observed, tmp_path):
 @pytest.mark.slow
 @pytest.mark.local_llm
 @pytest.mark.skipif(not HAVE_LOCAL, reason="needs the [local] extra")
+def test_candidates_that_share_a_start_evaluate_it_once_and_score_as_alone():
+    from aa_plugins.llm import local
+
+    with local.LOCK:
+        sc = local.scorer("smollm2")
+        prompt = sc.tokenize("Day 1:\nGet the vegetable\nCollect dirty clothes\nDay 2:\nGet the vegetable\n")
+        names = ["Collect dirty clothes\n", "Collect clean clothes\n", "Collect cleaning supplies\n", "Water the plants\n"]
+        cands = [sc.tokenize(n) for n in names]
+        assert cands[0][0] == cands[1][0] == cands[2][0]  # "Collect" is one shared token
+        sc.score(prompt, [])  # the prompt evaluated: what follows counts only the candidates
+        before = sc.evaluated
+        together = sc.score(prompt, cands)
+        evaluated = sc.evaluated - before
+        alone = [sc.score(prompt, [c])[0] for c in cands]
+    # one entry per distinct start of the candidates' tokens, not one per candidate token
+    starts = {tuple(c[:j + 1]) for c in cands for j in range(len(c) - 1)}
+    assert evaluated == len(starts) < sum(len(c) - 1 for c in cands)
+    assert [len(x) for x in together] == [len(c) for c in cands]
+    for x, y in zip(together, alone):
+        assert x == pytest.approx(y, abs=1e-3)
+    best = max(range(len(names)), key=lambda i: sum(together[i]) / len(together[i]))
+    assert best == max(range(len(names)), key=lambda i: sum(alone[i]) / len(alone[i]))
+
+
+@pytest.mark.slow
+@pytest.mark.local_llm
+@pytest.mark.skipif(not HAVE_LOCAL, reason="needs the [local] extra")
 def test_scores_are_cached_and_replayed(tmp_path):
     first = local_llm(tmp_path).anticipate(repeating(2))
     again = local_llm(tmp_path).anticipate(repeating(2))

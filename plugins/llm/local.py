@@ -351,7 +351,9 @@ class Scorer:
     alternates between a few histories keeps each of them. A new slot shares the cells of
     the one it starts from (llama.cpp's sequence copy: no recomputation). The candidates are
     evaluated in one batch, each in a sequence of its own on top of the slot, and removed
-    afterwards. A decode is aborted (llama.cpp's abort callback, checked between the
+    afterwards; tokens that candidates share at their start ("Collect dirty clothes",
+    "Collect clean clothes") are evaluated once, as one cell of all their sequences (the trie
+    of the candidates' tokens). A decode is aborted (llama.cpp's abort callback, checked between the
     graph's nodes) once the :class:`deadline` passed: :class:`Deadline`."""
 
     def __init__(self, llm, slots: int = 8, n_seq: int = 48, n_ctx: int = 8192):
@@ -377,6 +379,7 @@ class Scorer:
         self._lib = llama_cpp
         self.slots: list[dict[str, Any]] = [{"seq": i, "tokens": [], "last": None, "used": 0} for i in range(slots)]
         self._clock = 0
+        self.evaluated = 0  # tokens given to llama_decode so far
 
     @property
     def tokens(self) -> list[int]:
@@ -386,16 +389,19 @@ class Scorer:
     def tokenize(self, text: str, special: bool = False) -> list[int]:
         return self.llm.tokenize(text.encode("utf-8"), add_bos=False, special=special)
 
-    def _decode(self, entries: list[tuple[int, int, int, bool]]) -> None:
-        """One llama_decode of (token, position, sequence, wants logits) entries."""
+    def _decode(self, entries: list[tuple[int, int, int | tuple[int, ...], bool]]) -> None:
+        """One llama_decode of (token, position, sequence or sequences, wants logits) entries."""
         b = self.batch
         b.n_tokens = len(entries)
         for i, (tok, pos, seq, logits) in enumerate(entries):
             b.token[i] = tok
             b.pos[i] = pos
-            b.n_seq_id[i] = 1
-            b.seq_id[i][0] = seq
+            seqs = (seq,) if isinstance(seq, int) else seq
+            b.n_seq_id[i] = len(seqs)
+            for k, s in enumerate(seqs):
+                b.seq_id[i][k] = s
             b.logits[i] = logits
+        self.evaluated += len(entries)
         code = self._lib.llama_decode(self.ctx.ctx, b)
         if code == 2:
             raise Deadline("llama.cpp was stopped at the deadline")
@@ -405,11 +411,13 @@ class Scorer:
         if code != 0:
             raise RuntimeError(f"llama_decode returned {code}")
 
-    def _logits(self, rows: int):
+    def _raw(self, rows: int):
         import numpy as np
 
-        out = np.ctypeslib.as_array(self._lib.llama_get_logits(self.ctx.ctx), shape=(rows, self.n_vocab))
-        return _log_softmax(out)
+        return np.ctypeslib.as_array(self._lib.llama_get_logits(self.ctx.ctx), shape=(rows, self.n_vocab))
+
+    def _logits(self, rows: int):
+        return _log_softmax(self._raw(rows))
 
     def _memory(self):
         return self._lib.llama_get_memory(self.ctx.ctx)
@@ -466,40 +474,66 @@ class Scorer:
         slot = self.prefix(prefix)
         n, base = len(slot["tokens"]), slot["seq"]
         out: list[list[float]] = [[float(slot["last"][c[0]])] if c else [] for c in candidates]
-        # candidates go in batches, each in its own sequence above the slots'
+        # candidates go in batches, each in a sequence of its own above the slots'; a start
+        # that several candidates share is one entry (one cell) of all their sequences
         first = len(self.slots)
-        pending = [(i, c) for i, c in enumerate(candidates) if len(c) > 1]
+        pending = sorted((c, i) for i, c in enumerate(candidates) if len(c) > 1)
         mem = self._memory()
         while pending:
-            group, size = [], 0
-            while pending and first + len(group) < self.n_seq and size + len(pending[0][1]) - 1 <= self.n_batch:
-                group.append(pending.pop(0))
-                size += len(group[-1][1]) - 1
+            nodes: dict[tuple[int, ...], int] = {}  # a start of candidates -> its entry
+            entries: list[list] = []
+            group: list[tuple[list[int], int, list[int]]] = []  # (tokens, index, its entries)
+            while pending and first + len(group) < self.n_seq:
+                c, i = pending[0]
+                new = sum(tuple(c[:j + 1]) not in nodes for j in range(len(c) - 1))
+                if len(entries) + new > self.n_batch:
+                    break
+                pending.pop(0)
+                seq, path = first + len(group), []
+                for j in range(len(c) - 1):
+                    key = tuple(c[:j + 1])
+                    if key not in nodes:
+                        nodes[key] = len(entries)
+                        entries.append([c[j], n + j, [], True])
+                    entries[nodes[key]][2].append(seq)
+                    path.append(nodes[key])
+                group.append((c, i, path))
             if not group:
                 raise ValueError("a candidate is longer than llama.cpp's batch")
-            entries = []
-            for s, (i, c) in enumerate(group, start=first):
+            for s in range(first, first + len(group)):
                 self._lib.llama_memory_seq_cp(mem, base, s, 0, n)
-                entries += [(t, n + j, s, True) for j, t in enumerate(c[:-1])]
             try:
-                self._decode(entries)
-                rows = self._logits(len(entries))
+                self._decode([(t, pos, tuple(seqs), want) for t, pos, seqs, want in entries])
+                values = _logprobs(self._raw(len(entries)), [(r, c[k + 1]) for c, _, path in group
+                                                             for k, r in enumerate(path)])
             finally:
                 for s in range(first, first + len(group)):
                     self._lib.llama_memory_seq_rm(mem, s, -1, -1)
-            r = 0
-            for i, c in group:
-                for t in c[1:]:
-                    out[i].append(float(rows[r][t]))
-                    r += 1
+            at = 0
+            for c, i, path in group:
+                out[i].extend(values[at:at + len(path)])
+                at += len(path)
         return out
 
 
 def _log_softmax(x):
     import numpy as np
 
-    m = x.max(axis=-1, keepdims=True)
-    return x - m - np.log(np.exp(x - m).sum(axis=-1, keepdims=True))
+    y = x - x.max(axis=-1, keepdims=True)
+    y -= np.log(np.exp(y).sum(axis=-1, keepdims=True))
+    return y
+
+
+def _logprobs(x, wanted: list[tuple[int, int]]) -> list[float]:
+    """The log-probabilities of (row, token) pairs of the logits ``x``: each row's
+    normaliser once (one pass of exp over the vocabulary), no full log-softmax."""
+    import numpy as np
+
+    m = x.max(axis=-1)
+    y = x - m[:, None]
+    np.exp(y, out=y)
+    lse = m + np.log(y.sum(axis=-1))
+    return [float(x[r, t] - lse[r]) for r, t in wanted]
 
 
 _scorers: dict[str, Scorer] = {}
