@@ -20,18 +20,9 @@ from typing import Any, Iterable, Literal, get_args, get_origin
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from .errors import BadInput
+from .limits import (MAX_ACTIVITIES, MAX_DAYS, MAX_HORIZON, MAX_REPETITIONS, MAX_REPLANS,  # noqa: F401
+                     MAX_TIME_LIMIT, MAX_TRIALS, MAX_UTILITY, MAX_WORKERS)
 from .yamlio import YAMLLimit, load_yaml, parse_yaml, where
-
-# Upper bounds of the numbers a config may hold (checked at validation, before a run starts).
-MAX_TIME_LIMIT = 86_400.0  # seconds per planner call: a day
-MAX_HORIZON = 100  # anticipated tasks (the paper: up to 6)
-MAX_DAYS = 365  # earlier days of history (each one is a routine in every prompt)
-MAX_ACTIVITIES = 1_000  # activities a day interleaves (the domain's library bounds it further)
-MAX_REPLANS = 1_000
-MAX_WORKERS = 1_024
-MAX_REPETITIONS = 100_000
-MAX_TRIALS = 100_000  # repetitions x sweep cells
-MAX_UTILITY = 1e9  # soft-goal utility; planners add these up in integers
 
 
 class Section(BaseModel):

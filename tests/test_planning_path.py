@@ -323,10 +323,12 @@ def test_a_portfolio_runs_through_fast_downwards_driver_on_our_translation():
 HEAVY = ["litellm", "scipy", "unified_planning", "matplotlib", "ray", "ConfigSpace", "numpy", "tarski", "llama_cpp"]
 
 
-def modules_after(*args: str) -> set[str]:
-    """The top-level modules imported by ``aa ARGS`` (run in a fresh interpreter)."""
+def modules_after(*args: str, full: bool = False) -> set[str]:
+    """The top-level modules imported by ``aa ARGS`` (run in a fresh interpreter); with
+    ``full``, every module's whole name."""
+    name = "m" if full else "m.split('.')[0]"
     code = ("import sys, atexit\n"
-            "atexit.register(lambda: print('MODULES', ' '.join(sorted({m.split('.')[0] for m in sys.modules})),"
+            f"atexit.register(lambda: print('MODULES', ' '.join(sorted({{{name} for m in sys.modules}})),"
             " file=sys.stderr))\n"
             "from aa_framework.cli import main\n"
             f"main({list(args)!r})\n")
@@ -347,5 +349,9 @@ def test_aa_version_imports_nothing_heavy():
 
 
 def test_aa_plan_imports_only_what_it_runs():
-    loaded = modules_after("plan", str(PDDL / "kitchen-domain.pddl"), str(PDDL / "kitchen-easy.pddl"), "--config", "lama-first")
-    assert not loaded & set(HEAVY), loaded & set(HEAVY)
+    loaded = modules_after("plan", str(PDDL / "kitchen-domain.pddl"), str(PDDL / "kitchen-easy.pddl"), "--config", "lama-first",
+                           full=True)
+    top = {m.split(".")[0] for m in loaded}
+    assert not top & set(HEAVY), top & set(HEAVY)
+    # nor the run config's models (checking --time-limit needs one constant: aa_framework.limits)
+    assert "aa_framework.config" not in loaded and "aa_framework.limits" in loaded

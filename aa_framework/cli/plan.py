@@ -12,7 +12,7 @@ from ..errors import RunError
 
 
 def _seconds(ctx: click.Context, param: click.Parameter, value: float) -> float:
-    from ..config import MAX_TIME_LIMIT
+    from ..limits import MAX_TIME_LIMIT
 
     if not (math.isfinite(value) and 0 < value <= MAX_TIME_LIMIT):
         raise click.BadParameter(f"seconds, more than 0 and at most {MAX_TIME_LIMIT:g}; not {value:g}")
