@@ -26,7 +26,7 @@ experiment:
   kind: anticipation
   repetitions: 100
   options: {activities: 3, per_trial: 5}   # 5 prompts per trial go out together (anticipate_many)
-  workers: 1                               # one process holds the local model; raise for remote APIs
+  workers: 2                               # two processes, each with its own local model (one per core); more for remote APIs
   sweep:
     anticipator:
       - {plugin: llm, model: local/smollm2, examples: false}   # the paper's "without context" (scored: mode auto)
