@@ -25,13 +25,13 @@ Writes every run to benchmarks/results/hand_symmetry.json.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import time
-from pathlib import Path
 
 from aa_framework.model import PlanningProblem
 from aa_framework.registry import registry
+
+import rows as rows_file  # benchmarks/rows.py (this script's folder is on the path)
 
 # the actions that take an item into a free hand
 TAKING = ("pick-up", "unload-washer", "unload-dryer", "unload-dishwasher")
@@ -69,7 +69,7 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("--k", type=int, default=6, help="anticipated tasks beside the current one (default 6)")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
-    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "hand_symmetry.json"))
+    ap.add_argument("--out", default=str(rows_file.RESULTS / "hand_symmetry.json"))
     a = ap.parse_args()
 
     domain = registry().build("domain", "household")
@@ -91,9 +91,7 @@ def main() -> None:
         rows.append(row)
         o, s = row["original"], row["ordered"]
         print(f"| {seed} | {len(tasks)} | {o['cost']} | {o['wall']} | {s['cost']} | {s['wall']} |", flush=True)
-    out = Path(a.out)
-    old = json.loads(out.read_text()) if out.exists() else []
-    out.write_text(json.dumps(old + rows, indent=1) + "\n")
+    rows_file.append(a.out, rows)
 
 
 if __name__ == "__main__":

@@ -17,14 +17,14 @@ Writes every run to benchmarks/results/joint_optimal.json.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import time
-from pathlib import Path
 
 from aa_framework.registry import registry
 from aa_framework.simulation import World
+
+import rows as rows_file  # benchmarks/rows.py (this script's folder is on the path)
 
 
 def lower_bound(log: str | None) -> float | None:
@@ -38,7 +38,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=list(range(8)))
     ap.add_argument("--time-limit", type=float, default=30.0, help="the default strategy's limit (default 30)")
     ap.add_argument("--optimal-limit", type=float, default=120.0, help="A*'s limit (default 120)")
-    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "joint_optimal.json"))
+    ap.add_argument("--out", default=str(rows_file.RESULTS / "joint_optimal.json"))
     a = ap.parse_args()
 
     domain = registry().build("domain", "household")
@@ -72,9 +72,7 @@ def main() -> None:
         shown = f"{bound:g}" if proven else (f">= {bound:g}" if bound is not None else "-")
         ratio = f"{d.cost / bound:.3f}" if d.cost and bound else "-"
         print(f"| {seed} | {len(tasks)} | {seq:g} | {d.cost:g} | {shown} | {'' if proven else '<= '}{ratio} |", flush=True)
-    out = Path(a.out)
-    old = json.loads(out.read_text()) if out.exists() else []
-    out.write_text(json.dumps(old + rows, indent=1) + "\n")
+    rows_file.append(a.out, rows)
 
 
 if __name__ == "__main__":

@@ -18,14 +18,14 @@ benchmarks/results/suffix_replan.json.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import time
-from pathlib import Path
 
 from aa_framework.model import State
 from aa_framework.registry import registry
 from aa_framework.simulation import World
+
+import rows as rows_file  # benchmarks/rows.py (this script's folder is on the path)
 
 
 def main() -> None:
@@ -34,7 +34,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=list(range(8)))
     ap.add_argument("--passes", type=int, default=2)
     ap.add_argument("--limit", type=float, default=30.0, help="seconds for each replanned rest (default 30)")
-    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "suffix_replan.json"))
+    ap.add_argument("--out", default=str(rows_file.RESULTS / "suffix_replan.json"))
     a = ap.parse_args()
 
     domain = registry().build("domain", "household")
@@ -74,9 +74,7 @@ def main() -> None:
                      "splices": splices, "seconds": round(seconds, 1), "load": os.getloadavg()[0]})
         shown = ", ".join(f"{i}: {x:g} -> {y:g}" for i, x, y in splices) or "-"
         print(f"| {seed} | {joint.cost:g} | {calls} | {cost:g} | {shown} | {seconds:.1f} |", flush=True)
-    out = Path(a.out)
-    old = json.loads(out.read_text()) if out.exists() else []
-    out.write_text(json.dumps(old + rows, indent=1) + "\n")
+    rows_file.append(a.out, rows)
 
 
 if __name__ == "__main__":
