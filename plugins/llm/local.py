@@ -389,7 +389,7 @@ class Scorer:
     def tokenize(self, text: str, special: bool = False) -> list[int]:
         return self.llm.tokenize(text.encode("utf-8"), add_bos=False, special=special)
 
-    def _decode(self, entries: list[tuple[int, int, int | tuple[int, ...], bool]]) -> None:
+    def _decode(self, entries: list[tuple[int, int, int | list[int], bool]]) -> None:
         """One llama_decode of (token, position, sequence or sequences, wants logits) entries."""
         b = self.batch
         b.n_tokens = len(entries)
@@ -481,20 +481,19 @@ class Scorer:
         mem = self._memory()
         while pending:
             nodes: dict[tuple[int, ...], int] = {}  # a start of candidates -> its entry
-            entries: list[list] = []
+            entries: list[tuple[int, int, list[int], bool]] = []  # (token, position, its sequences, logits)
             group: list[tuple[list[int], int, list[int]]] = []  # (tokens, index, its entries)
             while pending and first + len(group) < self.n_seq:
                 c, i = pending[0]
-                new = sum(tuple(c[:j + 1]) not in nodes for j in range(len(c) - 1))
-                if len(entries) + new > self.n_batch:
+                starts = [tuple(c[:j + 1]) for j in range(len(c) - 1)]
+                if len(entries) + sum(k not in nodes for k in starts) > self.n_batch:
                     break
                 pending.pop(0)
                 seq, path = first + len(group), []
-                for j in range(len(c) - 1):
-                    key = tuple(c[:j + 1])
+                for j, key in enumerate(starts):
                     if key not in nodes:
                         nodes[key] = len(entries)
-                        entries.append([c[j], n + j, [], True])
+                        entries.append((c[j], n + j, [], True))
                     entries[nodes[key]][2].append(seq)
                     path.append(nodes[key])
                 group.append((c, i, path))
@@ -503,7 +502,7 @@ class Scorer:
             for s in range(first, first + len(group)):
                 self._lib.llama_memory_seq_cp(mem, base, s, 0, n)
             try:
-                self._decode([(t, pos, tuple(seqs), want) for t, pos, seqs, want in entries])
+                self._decode(entries)
                 values = _logprobs(self._raw(len(entries)), [(r, c[k + 1]) for c, _, path in group
                                                              for k, r in enumerate(path)])
             finally:
