@@ -18,7 +18,6 @@ Prints a Markdown table and writes every run to ``--out`` (JSON).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import sys
@@ -28,6 +27,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import rows as rows_file  # noqa: E402  benchmarks/rows.py
 
 WINDOW_SEARCHES = {
     "astar-lmcut": "astar(lmcut(),bound={bound})",
@@ -126,11 +127,9 @@ def main() -> None:
             both = statistics.mean(min(r["joint"], r["improved"][key]["after"]) / r["sequential"] for r in rs)
             cells.append(f"{ratio:.3f} ({secs:.1f}; the cheaper of it and joint {both:.3f})")
         print(f"| {k} | {len(rs)} | {base:.3f} | " + " | ".join(cells) + " |")
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    runs = json.loads(args.out.read_text()) if args.out.exists() else []
-    runs.append({"when": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()), "args": {k: str(v) for k, v in vars(args).items()},
-                 "load": [round(x, 2) for x in os.getloadavg()], "rows": rows})
-    args.out.write_text(json.dumps(runs, indent=1) + "\n")
+    rows_file.append(args.out, [{"when": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
+                                 "args": {k: str(v) for k, v in vars(args).items()},
+                                 "load": [round(x, 2) for x in os.getloadavg()], "rows": rows}])
 
 
 if __name__ == "__main__":
