@@ -110,3 +110,29 @@ def main(argv: list[str] | None = None) -> None:
         _error(f"{type(exc).__name__}: {exc} (run with --debug for the traceback)")
         sys.exit(1)
     sys.exit(code if isinstance(code, int) else 0)
+
+
+def script() -> None:
+    """The ``aa`` console script: :func:`main`, then an exit that skips the interpreter's
+    teardown of its modules (about 0.1 s once pydantic's are loaded: a tenth of a small
+    ``aa plan``). What an exit must do is done first: the standard streams are flushed and
+    the ``atexit`` handlers run (translator workers, temporary folders, logging). With a
+    thread still running, the normal exit waits for it."""
+    import threading
+
+    try:
+        main()
+        code: object = 0
+    except SystemExit as exc:
+        code = exc.code
+    if not isinstance(code, int) or threading.active_count() > 1:
+        sys.exit(code)
+    import atexit
+
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing left to say
+            pass
+    atexit._run_exitfuncs()
+    os._exit(code)
