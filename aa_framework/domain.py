@@ -24,7 +24,6 @@ from pydantic import ValidationError
 from .errors import BadInput
 from .model import PlanningProblem, Scene, SoftGoal, State, Task, TaskLibrary, atom
 from .pddl import DomainInfo, read_domain, read_problem, read_text, same_domain, write_problem
-from .yamlio import load_yaml, where
 
 
 class Domain:
@@ -132,6 +131,8 @@ class FolderDomain(Domain):
 
     @functools.lru_cache(maxsize=None)
     def tasks(self) -> TaskLibrary:
+        from .yamlio import load_yaml  # PyYAML when a file is read, not when a plugin loads
+
         path = self.folder / "tasks.yaml"
         data = load_yaml(path, "task library")
         if not isinstance(data, dict):
@@ -171,6 +172,8 @@ class FolderDomain(Domain):
         path = self.folder / "scenes" / f"{name}.yaml"
         if not path.is_file():
             raise BadInput(f"unknown scene {name!r} for domain {self.name!r} (known: {', '.join(self.scenes())})")
+        from .yamlio import load_yaml, where
+
         data = load_yaml(path, "scene") or {}
         if not isinstance(data, dict):
             raise BadInput("a scene is a mapping with objects, init and numeric", str(path))
@@ -207,6 +210,8 @@ class FolderDomain(Domain):
 
 
 def _task(raw: Any, path: Path, keys: tuple, **extra: Any) -> Task:
+    from .yamlio import where
+
     if not isinstance(raw, dict):
         raise BadInput("a task is a mapping with id, name and goal", where(path, keys))
     try:

@@ -2,10 +2,13 @@
 
 :class:`BadInput` (exit status 2) is the user's to fix: a config, a file, a task name.
 :class:`RunError` (exit status 1) is a run that could not finish. Both carry one line
-of message; ``where`` adds the file and line when known.
+of message; ``where`` adds the file and line when known. :func:`read_utf8` reads an input
+file, or says in those terms why it cannot.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 
 class AAError(Exception):
@@ -32,3 +35,20 @@ class PluginError(BadInput):
 
 class RunError(AAError):
     """The run itself failed: exit status 1."""
+
+
+def read_utf8(path: str | Path, what: str = "file") -> str:
+    """The text of a file; :class:`BadInput` when it is missing, too large or not UTF-8."""
+    p = Path(path)
+    if not p.is_file():
+        raise BadInput(f"{what} not found: {p}")
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise BadInput(f"cannot read {what} {p}: {exc.strerror or type(exc).__name__}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise BadInput(f"{what} is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})",
+                       f"{p}:{line}") from None

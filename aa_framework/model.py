@@ -48,7 +48,7 @@ def normalise_name(text: str) -> str:
 class Model(BaseModel):
     """Base of the framework's records: unknown fields are errors."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", defer_build=True)
 
 
 # ---------------------------------------------------------------------------- tasks
@@ -157,7 +157,7 @@ class Scene(Model):
 class State(Model):
     """The atoms that are true now (closed world: everything else is false)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, defer_build=True)
 
     facts: frozenset[str]
 

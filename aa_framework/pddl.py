@@ -14,7 +14,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import BadInput
+from .errors import BadInput, read_utf8
 from .model import atom
 
 
@@ -221,8 +221,6 @@ def write_problem(
 
 def read_text(path: str | Path, what: str = "file") -> str:
     """A PDDL file's text; :class:`BadInput` when it is missing, unreadable or not UTF-8."""
-    from .yamlio import read_utf8
-
     return read_utf8(path, what)
 
 

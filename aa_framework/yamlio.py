@@ -15,7 +15,7 @@ from typing import Any
 
 import yaml
 
-from .errors import BadInput
+from .errors import BadInput, read_utf8
 
 MAX_BYTES = 1_000_000  # a config is a few kB; the household's largest YAML file is 6 kB
 MAX_DEPTH = 50  # configs nest about 6 deep (experiment.sweep.anticipator[0].options...)
@@ -109,23 +109,6 @@ def parse_yaml(text: str, where: str = "<yaml>") -> Any:
 
 def _at(where: str, mark: Any) -> str:
     return f"{where}:{mark.line + 1}" if mark is not None else where
-
-
-def read_utf8(path: str | Path, what: str = "file") -> str:
-    """The text of a file; :class:`BadInput` when it is missing, too large or not UTF-8."""
-    p = Path(path)
-    if not p.is_file():
-        raise BadInput(f"{what} not found: {p}")
-    try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise BadInput(f"cannot read {what} {p}: {exc.strerror or type(exc).__name__}") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = data.count(b"\n", 0, exc.start) + 1
-        raise BadInput(f"{what} is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})",
-                       f"{p}:{line}") from None
 
 
 def load_yaml(path: str | Path, what: str = "file") -> Any:

@@ -13,15 +13,16 @@ rerun in the same folder redoes only those.
 
 from __future__ import annotations
 
-import multiprocessing
 import signal
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from typing import Any, Callable, Iterable, Iterator, Literal
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from aa_framework import hookimpl
 from aa_framework.runners import lost_record
+
+if TYPE_CHECKING:
+    from concurrent.futures import Future
 
 
 def _ignore_sigint() -> None:
@@ -30,6 +31,8 @@ def _ignore_sigint() -> None:
 
 
 def _default_method() -> str:
+    import multiprocessing
+
     return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
 
 
@@ -55,6 +58,9 @@ class LocalRunner:
             for item in items:
                 yield fn(item)
             return
+        import multiprocessing  # here, not at load: `aa plan` loads every plugin
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
         ctx = multiprocessing.get_context(self.options.start_method or _default_method())
         pool = ProcessPoolExecutor(
             max_workers=min(self.options.workers, len(items)), mp_context=ctx, initializer=_ignore_sigint

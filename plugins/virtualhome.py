@@ -29,7 +29,6 @@ import re
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field
 
 from aa_framework import BadInput, Environment, ExecutionResult, PlanStep, State, TraceStep, hookimpl
@@ -90,6 +89,8 @@ class Mapping:
     def __init__(self, path: Path):
         if not path.is_file():
             raise BadInput(f"the virtualhome executor needs a mapping file, and there is none at {path}")
+        import yaml
+
         data = yaml.safe_load(path.read_text()) or {}
         self.path = path
         self.graph = str(data.get("graph", "TrimmedTestScene1"))

@@ -11,7 +11,6 @@ from __future__ import annotations
 import os
 import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Callable, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -154,6 +153,8 @@ class LLM:
         self._setup()
         if self.local:  # one llama.cpp context: in order, so each request reuses the last one's prefix
             return [one(r) for r in requests]
+        from concurrent.futures import ThreadPoolExecutor  # here: every command loads the plugin
+
         pool = ThreadPoolExecutor(max_workers=self.options.concurrency)
         try:
             return list(pool.map(one, requests))
