@@ -18,6 +18,9 @@ that both see the same load):
 - in-process planner calls as an episode makes them (``FastDownward.solve`` on a
   single-task household problem, after a first call that starts the warm translator), for
   one-shot configurations;
+- with ``--against BIN``: a second ``aa`` (``BIN/aa``, e.g. the venv of another checkout, the
+  code before a change) on the same files, interleaved with the other two, so that a change's
+  before and after are measured side by side in one run;
 - with ``--corpus``: every EAI problem once through both, comparing the solved/unsolved
   verdict, and replaying each plan of ``aa plan`` in unified-planning's validator as well.
 
@@ -99,8 +102,8 @@ def timed(cmd: list[str], **kwargs) -> tuple[subprocess.CompletedProcess, float,
     return p, wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
-def run_aa(domain: Path, problem: Path, config: str, limit: float) -> dict:
-    cmd = [str(BIN / "aa"), "plan", str(domain), str(problem), "--config", config, "--time-limit", f"{limit:g}", "--json"]
+def run_aa(domain: Path, problem: Path, config: str, limit: float, bin: Path = BIN) -> dict:
+    cmd = [str(bin / "aa"), "plan", str(domain), str(problem), "--config", config, "--time-limit", f"{limit:g}", "--json"]
     p, wall, cpu = timed(cmd)
     try:
         out = json.loads(p.stdout)
@@ -125,18 +128,24 @@ def run_fd(domain: Path, problem: Path, config: str, limit: float) -> dict:
     return {"wall": wall, "cpu": cpu, "rc": p.returncode, "solved": bool(plans) and p.returncode == 0, "cost": cost}
 
 
-def compare(files: list[tuple[str, Path, Path]], config: str, limit: float, repeat: int) -> list[dict]:
+def compare(files: list[tuple[str, Path, Path]], config: str, limit: float, repeat: int,
+            against: Path | None = None) -> list[dict]:
     records = []
     for label, dom, prob in files:
-        aa, fd = [], []
+        aa, fd, other = [], [], []
         for _ in range(repeat):
             aa.append(run_aa(dom, prob, config, limit))
+            if against is not None:
+                other.append(run_aa(dom, prob, config, limit, against))
             fd.append(run_fd(dom, prob, config, limit))
         rec = {"set": label, "problem": str(prob), "config": config, "limit": limit,
                "aa_wall": [round(r["wall"], 3) for r in aa], "fd_wall": [round(r["wall"], 3) for r in fd],
                "aa_cpu": [round(r["cpu"], 3) for r in aa], "fd_cpu": [round(r["cpu"], 3) for r in fd],
                "aa_solved": aa[0]["solved"], "fd_solved": fd[0]["solved"], "aa_cost": aa[0]["cost"],
                "fd_cost": fd[0]["cost"], "warned": aa[0]["warned"], "message": aa[0]["message"], "load": load()}
+        if other:
+            rec.update(against_wall=[round(r["wall"], 3) for r in other], against_cpu=[round(r["cpu"], 3) for r in other],
+                       against_solved=other[0]["solved"], against_cost=other[0]["cost"])
         records.append(rec)
         print(f"  {Path(prob).name}: aa {statistics.median(rec['aa_wall']):.2f} s, fd {statistics.median(rec['fd_wall']):.2f} s,"
               f" solved {rec['aa_solved']}/{rec['fd_solved']}", file=sys.stderr)
@@ -219,6 +228,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--corpus", action="store_true", help="the whole EAI corpus once instead")
     ap.add_argument("--quick", action="store_true", help="2 problems per set, 1 run each")
     ap.add_argument("--version-only", action="store_true", help="only `aa --version`, 10 times")
+    ap.add_argument("--against", type=Path, default=None, metavar="BIN",
+                    help="also run BIN/aa (another checkout's venv) on the same files, interleaved")
     ap.add_argument("--out", default=None, help="JSON output (default benchmarks/results/fd_driver[_corpus].json)")
     args = ap.parse_args(argv)
     out = Path(args.out or ROOT / "benchmarks" / "results" / ("fd_driver_corpus.json" if args.corpus else "fd_driver.json"))
@@ -252,7 +263,7 @@ def main(argv: list[str] | None = None) -> int:
         eai = [("EAI sample", eai_folder() / "virtualhome.pddl", p) for p in eai_problems()[::12]]
         if args.quick:
             hh, eai = hh[:1] + hh[5:6], eai[:2]
-        records = compare(hh + eai, args.config, args.time_limit, repeat)
+        records = compare(hh + eai, args.config, args.time_limit, repeat, args.against)
     versions = version_times(3 if args.quick else 10)
     calls = episode_calls(["lama-first", "lama-cost-first"], repeat)
     meta.update(load_after=load(), seconds=round(time.monotonic() - started, 1))
@@ -271,6 +282,19 @@ def main(argv: list[str] | None = None) -> int:
               f"{median([median(r['fd_wall']) for r in rs]):.2f} | {median(ratios):.2f} | {max(ratios):.2f} | "
               f"{median([median(r['aa_cpu']) for r in rs]):.2f} | {median([median(r['fd_cpu']) for r in rs]):.2f} | "
               f"{median(cpu_ratios):.2f} | {sum(r['aa_solved'] == r['fd_solved'] for r in rs)}/{len(rs)} |")
+    if args.against is not None:
+        print(f"\nThe same files with {args.against / 'aa'} (`against`), interleaved:\n")
+        print("| problems | n | against median s | aa plan median s | against CPU s | aa plan CPU s | against / FD wall |"
+              " aa plan / FD wall | same cost |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for label in dict.fromkeys(r["set"] for r in records):
+            rs = [r for r in records if r["set"] == label]
+            print(f"| {label} | {len(rs)} | {median([median(r['against_wall']) for r in rs]):.2f} | "
+                  f"{median([median(r['aa_wall']) for r in rs]):.2f} | {median([median(r['against_cpu']) for r in rs]):.2f} | "
+                  f"{median([median(r['aa_cpu']) for r in rs]):.2f} | "
+                  f"{median([median(r['against_wall']) / median(r['fd_wall']) for r in rs]):.2f} | "
+                  f"{median([median(r['aa_wall']) / median(r['fd_wall']) for r in rs]):.2f} | "
+                  f"{sum(r['against_cost'] == r['aa_cost'] for r in rs)}/{len(rs)} |")
     print()
     print_versions(versions)
     print("| episode call, single task | calls | median wall s | max wall s | median CPU s (FD's processes) |")
