@@ -45,7 +45,8 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 from aa_framework import PlanningProblem, PlanResult, PlanStatus, hookimpl
 from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine
 
-from .fast_downward_worker import POOL, WorkerGone, translate
+from .fast_downward_sas import KEEP_OPTION, KEPT
+from .fast_downward_worker import POOL, Translation, WorkerGone, translate
 
 ENGINE = "fast-downward"
 GRACE = 1.5  # seconds past the limit before the process group is killed
@@ -218,6 +219,12 @@ class FastDownward:
             "replanning windows of it with the default strategy (aa_framework/improve.py; 0: none). Measured on the "
             "household joint problems: about 1 % cheaper for 7 to 40 s (docs/performance.md).")
         improve_window: int = Field(24, ge=2, le=1000, description="improve: the steps of a window (half-overlapping).")
+        reuse: bool = Field(
+            True, description="Translate once and reuse the SAS task for later problems of the same domain, objects "
+            "and numeric values, from states that follow from the first one (an episode's calls): each gets its own "
+            "initial state and goal written in and goes straight to the search (plugins/fast_downward_sas.py says "
+            "when that is sound). Translations then keep the variables the goal does not need "
+            "(--keep-unimportant-variables).")
         driver: bool = Field(
             False, description="Run FD's own driver (fast-downward.py) for every call, instead of its translator "
             "in a warm worker process and the search binary directly (same results; slower by the driver's start-up).",
@@ -415,15 +422,16 @@ class FastDownward:
                 result.message = "; ".join(m for m in (result.message, f"none cheaper than the bound {problem.bound:g}") if m)
         return result
 
-    def _run(self, folder: Path, start: float, time_limit: float) -> EngineRun:
-        """Translate in a warm worker, then run the search binary on ``output.sas`` (FD's
-        driver for a portfolio), as FD's driver would: the CPU limit the driver would set,
-        and the whole time limit plus :data:`GRACE` enforced from outside on each part."""
+    def _run(self, folder: Path, start: float, time_limit: float, reuse: bool = True) -> EngineRun:
+        """Translate in a warm worker (or reuse a translation), then run the search binary on
+        ``output.sas`` (FD's driver for a portfolio), as FD's driver would: the CPU limit the
+        driver would set, and the whole time limit plus :data:`GRACE` enforced from outside on
+        each part. A search that proves a reused task unsolvable runs again on FD's own
+        translation, so that the verdict is FD's."""
         o = self.options
         memory = _memory_bytes(o.memory_limit)
         deadline = start + time_limit + GRACE
-        args = ["domain.pddl", "problem.pddl", "--sas-file", "output.sas", *o.translate_options]
-        tr = translate(folder, args, deadline, cpu_limit=limit_seconds(time_limit), memory_limit=memory)
+        tr = self._translate(folder, deadline, limit_seconds(time_limit), memory, reuse=reuse and o.reuse)
         if tr.returncode != 0:
             return EngineRun(tr.returncode, tr.log, tr.wall, tr.returncode is None, cpu=tr.cpu)
         searches = self.search_strings() or [None]
@@ -448,11 +456,35 @@ class FastDownward:
                 break
             log += run.log + f"\n[aa] no first plan within {o.switch_after:g} s: the next search\n"
             given_up_cpu += run.cpu or 0.0
+        if tr.reused and run.returncode in _UNSOLVABLE and not _plan_texts(folder):
+            return self._run(folder, start, time_limit, reuse=False)
         run.log = log + run.log
         run.wall = time.monotonic() - start
         run.cpu = (run.cpu or 0.0) + (tr.cpu or 0.0) + given_up_cpu
         run.arrivals = {k: v + offset for k, v in run.arrivals.items()}
         return run
+
+    def _translate(self, folder: Path, deadline: float, cpu_limit: int, memory: int | None,
+                   reuse: bool) -> Translation:
+        """``output.sas`` in ``folder``: from a kept translation when one serves the problem
+        (``reuse``), else from FD's translator in a warm worker."""
+        o = self.options
+        args = ["domain.pddl", "problem.pddl", "--sas-file", "output.sas", *o.translate_options]
+        if not reuse:
+            return translate(folder, args, deadline, cpu_limit=cpu_limit, memory_limit=memory)
+        t = time.monotonic()
+        domain = (folder / "domain.pddl").read_text()
+        task, k, info = KEPT.task_for(domain, (folder / "problem.pddl").read_text(), o.translate_options)
+        if task is not None:
+            (folder / "output.sas").write_text(task)
+            return Translation(0, "[aa] the SAS task of a kept translation, with this problem's initial state and "
+                               "goal (option reuse)\n", time.monotonic() - t, cpu=0.0, reused=True)
+        if k is not None and KEEP_OPTION not in args:
+            args.append(KEEP_OPTION)
+        tr = translate(folder, args, deadline, cpu_limit=cpu_limit, memory_limit=memory)
+        if tr.returncode == 0 and k is not None:
+            KEPT.keep(k, (folder / "output.sas").read_text(), info)
+        return tr
 
 
 def _has_plan(folder: Path):

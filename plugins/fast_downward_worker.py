@@ -326,6 +326,7 @@ class Translation:
     wall: float
     cpu: float | None = None  # the translator's CPU seconds
     pgid: int | None = None  # the translator's process group (gone when translate returns)
+    reused: bool = False  # written from a kept translation (plugins/fast_downward_sas.py), not translated
 
 
 def translate(folder: Path, args: list[str], deadline: float, cpu_limit: int | None = None,

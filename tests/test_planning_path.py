@@ -279,7 +279,7 @@ def test_fast_downwards_driver_takes_over_when_no_worker_starts(monkeypatch):
     fast_downward_worker.POOL.close()
     problem = planning.load_problem(PDDL / "kitchen-domain.pddl", PDDL / "kitchen-easy.pddl")
     with pytest.warns(RuntimeWarning, match="running FD's driver instead"):
-        result = fd(config="seq-opt-lmcut").solve(problem, 10)
+        result = fd(config="seq-opt-lmcut", reuse=False).solve(problem, 10)  # a translation, not a kept one
     assert result.status == PlanStatus.SOLVED_OPTIMALLY and result.cost == 44
     assert not [w for w in fast_downward_worker.POOL._idle if not w.alive()]
 
