@@ -2,13 +2,13 @@
 
 An episode plans again and again on one domain and one set of objects, from states that
 follow one another, towards other goals; FD's translator (most of a single-task household
-call) would ground the same task each time. With ``reuse`` (on by default), the second time
-a process translates for the same domain, objects and numeric values, the plugin translates
-with ``--keep-unimportant-variables`` (nothing pruned for the goal's sake) and keeps the SAS
-task (:data:`KEPT`); a later problem that differs from it only in its initial atoms and its
-goal gets that task with its own initial state and goal written in
-(:meth:`Translations.task_for`), and goes straight to the search. A first translation is
-FD's own (a single ``aa plan`` is planned as FD's driver would plan it).
+call) would ground the same task each time. With ``reuse`` (on by default), from the second
+time a process translates for the same domain, the plugin translates with
+``--keep-unimportant-variables`` (nothing pruned for the goal's sake) and keeps the SAS task
+(:data:`KEPT`); a later problem that differs from it only in its initial atoms and its goal
+gets that task with its own initial state and goal written in, pruned to what that goal
+needs as FD's translator prunes it (:meth:`Translation.task_for`), and goes straight to the
+search. A first translation is FD's own: a single ``aa plan`` plans as FD's driver does.
 
 When that is sound. Given the domain, the objects, the numeric initial values and the
 metric, the translator's task depends on the initial atoms through what is reachable from
@@ -39,6 +39,7 @@ from collections import OrderedDict
 from dataclasses import dataclass
 
 KEEP_OPTION = "--keep-unimportant-variables"
+TRIVIAL = "Atom dummy(val1)"  # FD's trivial task, for a goal found true or false while translating
 MAX_KEYS = 8  # domains (with objects and numeric values) whose translations a process keeps
 MAX_PER_KEY = 4  # translations kept for one of them (from states that do not follow from one another)
 
@@ -222,7 +223,7 @@ def read(sas: str, facts: frozenset[str]) -> Translation | None:
             return None  # axioms
     except (ValueError, IndexError):
         return None  # not a task this reader knows: translate each time
-    if not variables or any(a == "(dummy val1)" for vals in variables for a in vals):
+    if not variables or TRIVIAL in sas:
         return None  # FD's trivial task (a goal found true or false while translating)
     hidden = frozenset(f for f in facts if f not in where)
     return Translation(head, blocks, variables, where, hidden, mutexes, operators, [sorted(s) for s in sources])
@@ -242,15 +243,24 @@ class Translations:
 
     def __init__(self):
         self._kept: OrderedDict[str, list[Translation]] = OrderedDict()
+        self._domains: set[str] = set()  # domain texts translated once (a first call is not parsed here)
+        self._refused: set[str] = set()  # keys whose tasks this reader cannot write in (axioms...)
         self._lock = threading.Lock()
         self.hits = self.misses = 0
 
     def task_for(self, domain: str, problem_text: str,
                  options: list[str] | tuple[str, ...] = ()) -> tuple[str | None, str | None, object]:
         """(SAS task, key, problem info) for this problem from a kept translation. The task is
-        None when none serves it; the key is None when none could (a goal that is not a
-        conjunction of atoms), and when the key is new to this process (then FD translates as
-        it would, and :meth:`keep` only notes the key)."""
+        None when none serves it. The key is None when none could (a goal that is not a
+        conjunction of atoms, a task this reader refused) and for the first problem of its
+        domain text (then FD translates as it would, and nothing is kept: a single ``aa
+        plan`` does not even parse it here); otherwise FD's translation is to be kept under
+        it (:meth:`keep`)."""
+        with self._lock:
+            first = domain not in self._domains
+            self._domains.add(domain)
+        if first:
+            return None, None, None
         from aa_framework.pddl import read_problem
 
         info = read_problem(problem_text)
@@ -258,14 +268,11 @@ class Translations:
             return None, None, info
         k = key(domain, info, options)
         with self._lock:
-            kept = self._kept.get(k)
-            if kept is None:
-                self._kept[k] = []  # seen once: the next translation is kept
-                self._kept.move_to_end(k, last=False)
-                self._trim()
+            if k in self._refused:
                 return None, None, info
+            kept = list(self._kept.setdefault(k, []))
             self._kept.move_to_end(k, last=False)
-            kept = list(kept)
+            self._trim()
         facts = frozenset(info.init)
         for i, t in enumerate(kept):
             task = t.task_for(facts, info.goal)
@@ -282,11 +289,14 @@ class Translations:
 
     def keep(self, k: str, sas: str, info) -> bool:
         """Keep the SAS task translated for ``info`` (with :data:`KEEP_OPTION`) under key
-        ``k``; False when it cannot be reused."""
+        ``k``; False when it cannot be reused (then, unless it was FD's trivial task for a goal
+        found true or false, the key is not tried again)."""
         t = read(sas, frozenset(info.init))
-        if t is None:
-            return False
         with self._lock:
+            if t is None:
+                if TRIVIAL not in sas:
+                    self._refused.add(k)
+                return False
             kept = self._kept.setdefault(k, [])
             kept.insert(0, t)
             del kept[MAX_PER_KEY:]
@@ -301,6 +311,8 @@ class Translations:
     def clear(self) -> None:
         with self._lock:
             self._kept.clear()
+            self._domains.clear()
+            self._refused.clear()
 
 
 KEPT = Translations()
