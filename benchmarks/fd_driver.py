@@ -16,8 +16,9 @@ that both see the same load):
   Interface's VirtualHome problems (every 12th of the 338 files, sorted by path);
 - ``aa --version`` (median of 10);
 - in-process planner calls as an episode makes them (``FastDownward.solve`` on a
-  single-task household problem, after a first call that starts the warm translator), for
-  one-shot configurations;
+  single-task household problem, after two calls that start the warm translator and keep a
+  translation), for one-shot configurations, with the plugin's ``reuse`` (the default) and
+  without it;
 - with ``--against BIN``: a second ``aa`` (``BIN/aa``, e.g. the venv of another checkout, the
   code before a change) on the same files, interleaved with the other two, so that a change's
   before and after are measured side by side in one run;
@@ -169,25 +170,33 @@ def print_versions(versions: list[tuple[float, float]]) -> None:
 
 
 def episode_calls(configs: list[str], repeat: int) -> list[dict]:
-    """In-process single-task household calls, as an episode makes them."""
+    """In-process single-task household calls, as an episode makes them: each configuration
+    with the plugin's defaults (``reuse``: the calls after the first two write their problem
+    into a kept translation) and with ``reuse: false`` (FD's translator every call)."""
     from aa_framework.registry import registry
+    from aa_plugins.fast_downward_sas import KEPT
 
     domain = registry().build("domain", "household")
     scene = domain.scene("default")
     records = []
     for config in configs:
-        planner = registry().build("planner", "fast-downward", {"config": config})
-        planner.solve(domain.problem(scene, scene.state(), domain.goal_of(domain.routine(activities=3, seed=99)[:1])), 10)
-        for seed in range(5):
-            problem = domain.problem(scene, scene.state(), domain.goal_of(domain.routine(activities=3, seed=seed)[:1]))
-            walls, cpus = [], []
-            for _ in range(repeat):
-                t = time.monotonic()
-                r = planner.solve(problem, 10)
-                walls.append(round(time.monotonic() - t, 4))
-                cpus.append(round(planner.last_run.cpu or 0.0, 4))  # translator + search processes
-            records.append({"config": config, "seed": seed, "walls": walls, "cpus": cpus, "status": r.status.value,
-                            "cost": r.cost, "load": load()})
+        for reuse in (True, False):
+            KEPT.clear()
+            label = config if reuse else f"{config}, reuse: false"
+            planner = registry().build("planner", "fast-downward", {"config": config, "reuse": reuse})
+            for warm in (98, 99):  # the worker started, and (with reuse) the translation kept
+                task = domain.routine(activities=3, seed=warm)[:1]
+                planner.solve(domain.problem(scene, scene.state(), domain.goal_of(task)), 10)
+            for seed in range(5):
+                problem = domain.problem(scene, scene.state(), domain.goal_of(domain.routine(activities=3, seed=seed)[:1]))
+                walls, cpus = [], []
+                for _ in range(repeat):
+                    t = time.monotonic()
+                    r = planner.solve(problem, 10)
+                    walls.append(round(time.monotonic() - t, 4))
+                    cpus.append(round(planner.last_run.cpu or 0.0, 4))  # translator + search processes
+                records.append({"config": label, "seed": seed, "walls": walls, "cpus": cpus, "status": r.status.value,
+                                "cost": r.cost, "load": load()})
     return records
 
 
