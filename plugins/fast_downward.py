@@ -45,7 +45,6 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 from aa_framework import PlanningProblem, PlanResult, PlanStatus, hookimpl
 from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine
 
-from .fast_downward_sas import KEEP_OPTION, KEPT
 from .fast_downward_worker import POOL, Translation, WorkerGone, translate
 
 ENGINE = "fast-downward"
@@ -472,6 +471,8 @@ class FastDownward:
         args = ["domain.pddl", "problem.pddl", "--sas-file", "output.sas", *o.translate_options]
         if not reuse:
             return translate(folder, args, deadline, cpu_limit=cpu_limit, memory_limit=memory)
+        from .fast_downward_sas import KEEP_OPTION, KEPT
+
         t = time.monotonic()
         domain = (folder / "domain.pddl").read_text()
         task, k, info = KEPT.task_for(domain, (folder / "problem.pddl").read_text(), o.translate_options)

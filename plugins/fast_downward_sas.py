@@ -33,7 +33,6 @@ validated against the problem as given, like every plan.
 
 from __future__ import annotations
 
-import hashlib
 import threading
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -229,27 +228,26 @@ def read(sas: str, facts: frozenset[str]) -> Translation | None:
     return Translation(head, blocks, variables, where, hidden, mutexes, operators, [sorted(s) for s in sources])
 
 
-def key(domain: str, problem, options: list[str] | tuple[str, ...] = ()) -> str:
+def key(domain: str, problem, options: list[str] | tuple[str, ...] = ()) -> tuple:
     """What a translation depends on besides the initial atoms and the goal: the domain,
     the objects, the numeric initial values, the metric (``problem``: a
     :class:`aa_framework.pddl.ProblemInfo`) and the translator's options."""
-    parts = [domain, repr(sorted(problem.objects.items())), repr(sorted(problem.numeric.items())), repr(problem.metric),
-             repr(list(options))]
-    return hashlib.sha256("\0".join(parts).encode()).hexdigest()
+    return (domain, tuple(sorted(problem.objects.items())), tuple(sorted(problem.numeric.items())),
+            repr(problem.metric), tuple(options))
 
 
 class Translations:
     """The translations kept in this process, most recently used first."""
 
     def __init__(self):
-        self._kept: OrderedDict[str, list[Translation]] = OrderedDict()
+        self._kept: OrderedDict[tuple, list[Translation]] = OrderedDict()
         self._domains: set[str] = set()  # domain texts translated once (a first call is not parsed here)
-        self._refused: set[str] = set()  # keys whose tasks this reader cannot write in (axioms...)
+        self._refused: set[tuple] = set()  # keys whose tasks this reader cannot write in (axioms...)
         self._lock = threading.Lock()
         self.hits = self.misses = 0
 
     def task_for(self, domain: str, problem_text: str,
-                 options: list[str] | tuple[str, ...] = ()) -> tuple[str | None, str | None, object]:
+                 options: list[str] | tuple[str, ...] = ()) -> tuple[str | None, tuple | None, object]:
         """(SAS task, key, problem info) for this problem from a kept translation. The task is
         None when none serves it. The key is None when none could (a goal that is not a
         conjunction of atoms, a task this reader refused) and for the first problem of its
@@ -287,7 +285,7 @@ class Translations:
             self.misses += 1
         return None, k, info
 
-    def keep(self, k: str, sas: str, info) -> bool:
+    def keep(self, k: tuple, sas: str, info) -> bool:
         """Keep the SAS task translated for ``info`` (with :data:`KEEP_OPTION`) under key
         ``k``; False when it cannot be reused (then, unless it was FD's trivial task for a goal
         found true or false, the key is not tried again)."""
