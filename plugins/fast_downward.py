@@ -42,7 +42,7 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from aa_framework import PlanningProblem, PlanResult, PlanStatus, hookimpl
+from aa_framework import BadInput, PlanningProblem, PlanResult, PlanStatus, hookimpl
 from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine
 
 from .fast_downward_worker import POOL, Translation, WorkerGone, translate
@@ -219,11 +219,11 @@ class FastDownward:
             "household joint problems: about 1 % cheaper for 7 to 40 s (docs/performance.md).")
         improve_window: int = Field(24, ge=2, le=1000, description="improve: the steps of a window (half-overlapping).")
         reuse: bool = Field(
-            True, description="Translate once and reuse the SAS task for later problems of the same domain, objects "
-            "and numeric values, from states that follow from the first one (an episode's calls): each gets its own "
-            "initial state and goal written in and goes straight to the search (plugins/fast_downward_sas.py says "
-            "when that is sound). Translations then keep the variables the goal does not need "
-            "(--keep-unimportant-variables).")
+            True, description="From the second call on a domain, keep the SAS task (translated with "
+            "--keep-unimportant-variables) and reuse it for later problems of the same domain, objects and numeric "
+            "values from states that follow from it (an episode's calls): each gets its own initial state and goal "
+            "written in, pruned to what its goal needs, and goes straight to the search (plugins/fast_downward_sas.py "
+            "says when that is sound; otherwise FD translates).")
         driver: bool = Field(
             False, description="Run FD's own driver (fast-downward.py) for every call, instead of its translator "
             "in a warm worker process and the search binary directly (same results; slower by the driver's start-up).",
@@ -456,7 +456,9 @@ class FastDownward:
             log += run.log + f"\n[aa] no first plan within {o.switch_after:g} s: the next search\n"
             given_up_cpu += run.cpu or 0.0
         if tr.reused and run.returncode in _UNSOLVABLE and not _plan_texts(folder):
-            return self._run(folder, start, time_limit, reuse=False)
+            again = self._run(folder, start, time_limit, reuse=False)
+            again.log = f"[aa] no plan on the kept translation ({_UNSOLVABLE[run.returncode]}): translated again\n" + again.log
+            return again
         run.log = log + run.log
         run.wall = time.monotonic() - start
         run.cpu = (run.cpu or 0.0) + (tr.cpu or 0.0) + given_up_cpu
@@ -475,7 +477,10 @@ class FastDownward:
 
         t = time.monotonic()
         domain = (folder / "domain.pddl").read_text()
-        task, k, info = KEPT.task_for(domain, (folder / "problem.pddl").read_text(), o.translate_options)
+        try:
+            task, k, info = KEPT.task_for(domain, (folder / "problem.pddl").read_text(), o.translate_options)
+        except (BadInput, ValueError):  # PDDL the project's reader refuses: FD's translator says what it says
+            task, k, info = None, None, None
         if task is not None:
             (folder / "output.sas").write_text(task)
             return Translation(0, "[aa] the SAS task of a kept translation, with this problem's initial state and "

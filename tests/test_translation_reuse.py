@@ -104,6 +104,7 @@ def test_a_kept_task_that_the_search_finds_unsolvable_is_translated_again_for_th
     result = planner.solve(oneway("(burnt a)", "(handled a)"), 10)
     assert kept.hits == 1
     assert result.status == PlanStatus.UNSOLVABLE, result.message
+    assert "no plan on the kept translation" in planner.last_run.log
     assert "No relaxed solution" in planner.last_run.log  # FD's translator ran again, and saw it
     assert fd(config="lama-first", reuse=False).solve(oneway("(burnt a)", "(handled a)"), 10).status == PlanStatus.UNSOLVABLE
 
