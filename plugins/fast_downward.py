@@ -6,6 +6,9 @@ run it but without the driver's start-up: FD's translator runs in a warm worker 
 (:mod:`aa_plugins.fast_downward_worker`, one fresh child per problem), then the search
 binary runs on its ``output.sas`` with the configuration's search options (an alias's as
 FD's ``aliases.py`` has them; a portfolio goes through FD's driver on that ``output.sas``).
+Within a process, later calls on a domain mostly skip the translator: their problem is
+written into a translation kept from an earlier call (:mod:`aa_plugins.fast_downward_sas`,
+option ``reuse``), when that translation provably serves it.
 Each part gets the CPU limit FD's driver would give it, and the time limit is enforced
 from outside too: a translation or search still running at the limit plus :data:`GRACE`
 is killed with its whole process group. Anytime configurations write ``sas_plan.1``,
