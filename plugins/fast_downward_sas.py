@@ -27,8 +27,10 @@ then every atom of ``s`` is one the translation reached, so whatever can be reac
 ``s`` could be reached from the first state, and its operators are in the task. The goal
 must be a conjunction of atoms, each a variable's value or a fixed atom that holds. Anything
 else (derived variables, other objects or numeric values, a negative goal, a state the check
-refuses) is translated afresh, and that translation is kept in its place. The plan is still
-validated against the problem as given, like every plan.
+refuses) is translated afresh, and that translation is kept beside the others (up to
+:data:`MAX_PER_KEY`). A kept task that the search finds unsolvable is translated again by
+the plugin, so that the verdict is FD's. The plan is still validated against the problem
+as given, like every plan.
 """
 
 from __future__ import annotations
