@@ -385,7 +385,7 @@ class FastDownward:
             run = None
             if not self.options.driver:
                 try:
-                    run = self._run(folder, start, time_limit)
+                    run = self._run(folder, compiled.problem, start, time_limit)
                 except WorkerGone as exc:  # no warm translator here: FD's own driver does it all
                     warnings.warn(f"{ENGINE}: {exc}; running FD's driver instead", RuntimeWarning, stacklevel=2)
                     for leftover in folder.glob("sas_plan*"):
@@ -424,16 +424,17 @@ class FastDownward:
                 result.message = "; ".join(m for m in (result.message, f"none cheaper than the bound {problem.bound:g}") if m)
         return result
 
-    def _run(self, folder: Path, start: float, time_limit: float, reuse: bool = True) -> EngineRun:
-        """Translate in a warm worker (or reuse a translation), then run the search binary on
-        ``output.sas`` (FD's driver for a portfolio), as FD's driver would: the CPU limit the
+    def _run(self, folder: Path, problem: PlanningProblem, start: float, time_limit: float,
+             reuse: bool = True) -> EngineRun:
+        """Translate ``problem`` (written in ``folder``) in a warm worker, or reuse a translation,
+        then run the search binary on ``output.sas`` (FD's driver for a portfolio), as FD's driver would: the CPU limit the
         driver would set, and the whole time limit plus :data:`GRACE` enforced from outside on
         each part. A search that proves a reused task unsolvable runs again on FD's own
         translation, so that the verdict is FD's."""
         o = self.options
         memory = _memory_bytes(o.memory_limit)
         deadline = start + time_limit + GRACE
-        tr = self._translate(folder, deadline, limit_seconds(time_limit), memory, reuse=reuse and o.reuse)
+        tr = self._translate(folder, problem, deadline, limit_seconds(time_limit), memory, reuse=reuse and o.reuse)
         if tr.returncode != 0:
             return EngineRun(tr.returncode, tr.log, tr.wall, tr.returncode is None, cpu=tr.cpu)
         searches = self.search_strings() or [None]
@@ -459,7 +460,7 @@ class FastDownward:
             log += run.log + f"\n[aa] no first plan within {o.switch_after:g} s: the next search\n"
             given_up_cpu += run.cpu or 0.0
         if tr.reused and run.returncode in _UNSOLVABLE and not _plan_texts(folder):
-            again = self._run(folder, start, time_limit, reuse=False)
+            again = self._run(folder, problem, start, time_limit, reuse=False)
             again.log = f"[aa] no plan on the kept translation ({_UNSOLVABLE[run.returncode]}): translated again\n" + again.log
             return again
         run.log = log + run.log
@@ -468,8 +469,8 @@ class FastDownward:
         run.arrivals = {k: v + offset for k, v in run.arrivals.items()}
         return run
 
-    def _translate(self, folder: Path, deadline: float, cpu_limit: int, memory: int | None,
-                   reuse: bool) -> Translation:
+    def _translate(self, folder: Path, problem: PlanningProblem, deadline: float, cpu_limit: int,
+                   memory: int | None, reuse: bool) -> Translation:
         """``output.sas`` in ``folder``: from a kept translation when one serves the problem
         (``reuse``), else from FD's translator in a warm worker."""
         o = self.options
@@ -479,9 +480,8 @@ class FastDownward:
         from .fast_downward_sas import KEEP_OPTION, KEPT
 
         t = time.monotonic()
-        domain = (folder / "domain.pddl").read_text()
         try:
-            task, k, info = KEPT.task_for(domain, (folder / "problem.pddl").read_text(), o.translate_options)
+            task, k, info = KEPT.task_for(problem.domain, problem.problem, o.translate_options)
         except (BadInput, ValueError):  # PDDL the project's reader refuses: FD's translator says what it says
             task, k, info = None, None, None
         if task is not None:

@@ -39,6 +39,8 @@ import threading
 from collections import OrderedDict
 from dataclasses import dataclass
 
+from aa_framework.model import atom
+
 KEEP_OPTION = "--keep-unimportant-variables"
 TRIVIAL = "Atom dummy(val1)"  # FD's trivial task, for a goal found true or false while translating
 MAX_KEYS = 8  # domains (with objects and numeric values) whose translations a process keeps
@@ -147,8 +149,7 @@ def _atom(name: str) -> str | None:
     if not name.startswith("Atom "):
         return None
     pred, _, args = name[5:].partition("(")
-    terms = [a.strip() for a in args.rstrip(")").split(",") if a.strip()]
-    return "(" + " ".join([pred, *terms]) + ")"
+    return atom([pred, *(a.strip() for a in args.rstrip(")").split(","))])
 
 
 def read(sas: str, facts: frozenset[str]) -> Translation | None:
@@ -242,9 +243,9 @@ class Translations:
     """The translations kept in this process, most recently used first."""
 
     def __init__(self):
-        self._kept: OrderedDict[tuple, list[Translation]] = OrderedDict()
-        self._domains: set[str] = set()  # domain texts translated once (a first call is not parsed here)
-        self._refused: set[tuple] = set()  # keys whose tasks this reader cannot write in (axioms...)
+        # key -> its translations, most recent first; None: a task this reader cannot write in (axioms...)
+        self._kept: OrderedDict[tuple, list[Translation] | None] = OrderedDict()
+        self._domains: OrderedDict[int, None] = OrderedDict()  # hashes of domains translated (a first call is not parsed)
         self._lock = threading.Lock()
         self.hits = self.misses = 0
 
@@ -257,8 +258,7 @@ class Translations:
         plan`` does not even parse it here); otherwise FD's translation is to be kept under
         it (:meth:`keep`)."""
         with self._lock:
-            first = domain not in self._domains
-            self._domains.add(domain)
+            first = _remember(self._domains, hash(domain), None, MAX_KEYS * 8)
         if first:
             return None, None, None
         from aa_framework.pddl import read_problem
@@ -268,20 +268,21 @@ class Translations:
             return None, None, info
         k = key(domain, info, options)
         with self._lock:
-            if k in self._refused:
+            _remember(self._kept, k, [], MAX_KEYS)
+            kept = self._kept[k]
+            if kept is None:
                 return None, None, info
-            kept = list(self._kept.setdefault(k, []))
-            self._kept.move_to_end(k, last=False)
-            self._trim()
+            kept = list(kept)
         facts = frozenset(info.init)
         for i, t in enumerate(kept):
             task = t.task_for(facts, info.goal)
             if task is not None:
                 with self._lock:
                     self.hits += 1
-                    if i and t in self._kept.get(k, []):  # the one that serves goes first
-                        self._kept[k].remove(t)
-                        self._kept[k].insert(0, t)
+                    now = self._kept.get(k)
+                    if i and now and t in now:  # the one that serves goes first
+                        now.remove(t)
+                        now.insert(0, t)
                 return task, k, info
         with self._lock:
             self.misses += 1
@@ -293,26 +294,33 @@ class Translations:
         found true or false, the key is not tried again)."""
         t = read(sas, frozenset(info.init))
         with self._lock:
+            _remember(self._kept, k, [], MAX_KEYS)
             if t is None:
                 if TRIVIAL not in sas:
-                    self._refused.add(k)
+                    self._kept[k] = None
                 return False
-            kept = self._kept.setdefault(k, [])
-            kept.insert(0, t)
-            del kept[MAX_PER_KEY:]
-            self._kept.move_to_end(k, last=False)
-            self._trim()
+            kept = self._kept[k]
+            if kept is not None:
+                kept.insert(0, t)
+                del kept[MAX_PER_KEY:]
         return True
-
-    def _trim(self) -> None:
-        while len(self._kept) > MAX_KEYS:
-            self._kept.popitem()
 
     def clear(self) -> None:
         with self._lock:
             self._kept.clear()
             self._domains.clear()
-            self._refused.clear()
+
+
+def _remember(table: OrderedDict, k, default, limit: int) -> bool:
+    """Put ``k`` first in ``table`` (with ``default`` when new), dropping the oldest beyond
+    ``limit`` entries; True when it was new."""
+    new = k not in table
+    if new:
+        table[k] = default
+    table.move_to_end(k, last=False)
+    while len(table) > limit:
+        table.popitem()
+    return new
 
 
 KEPT = Translations()
