@@ -118,6 +118,10 @@ class EpisodeSection(Section):
         3, ge=1, le=16, description="Guard: also plan the tasks in consecutive groups of at most this many, each "
         "group jointly, and keep the cheapest grouping (1: not at all)."
     )
+    by_activity: bool = Field(
+        True, description="Guard: also group the tasks with each activity's tasks together (activities in the "
+        "order they first come, each activity's tasks in their order), a candidate for all of them."
+    )
     merge: float = Field(
         0.0, ge=0, le=600, description="Guard: seconds at most for making the tasks-one-by-one plan cheaper by "
         "replanning windows of it (aa_framework/improve.py), a candidate beside the joint plan (0: none)."

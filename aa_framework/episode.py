@@ -54,6 +54,7 @@ from .model import AnticipationRequest, ExecutionResult, PlanResult, PlanStep, S
 from .world import AnticipationFailed, Environment
 
 DONE = ("done", "already-done")
+MAX_ACTIVITIES = 3  # the guard's by_activity candidate tries every order of at most this many activities
 
 
 def _seed(*parts: Any) -> int:
@@ -274,6 +275,11 @@ class Episode:
           the cheapest such plan (dynamic programming over the task order). Small joint
           problems are where a planner's plans are good; they are planned first, with at most
           half of what is left of the call's budget;
+        - ``by_activity`` (``episode.by_activity``, on by default): the tasks with each
+          activity's tasks together (:meth:`_by_activity`), in consecutive groups as above, and
+          each activity's tasks as one joint group with the activities in every order
+          (:meth:`_activities_whole`); the cheapest of these, for all the tasks (a day interleaves
+          activities, and one activity's tasks share rooms and things); within the same half;
         - ``kept`` (``strategy: receding`` only): the last plan's steps that were not carried out
           (it ran only up to the previous task's goal), when they still run from this state, then
           the tasks they do not do, one after another (:meth:`_kept`); without it a receding
@@ -354,21 +360,42 @@ class Episode:
             return result if pieces else None
         # consecutive groups, the cheapest per prefix: small joint problems, mostly planned in a
         # second or two; they may use half of what is left of the call's budget
-        best: list[tuple[float, frozenset[str], list[int], list[PlanStep]] | None] = [None] * (n + 1)
-        best[0] = (0.0, self.state.facts, [], [])
         until = t0 + budget - 0.5 * (budget - (_time.perf_counter() - t0))
-        if self.ep.groups > 1 and len(pieces) == n:
+
+        def groups_of(order: list[str]) -> list[tuple[float, frozenset[str], list[int], list[PlanStep]] | None]:
+            """For each prefix of ``order``, its cheapest plan in consecutive groups (dynamic
+            programming: cost, the state it leaves, the group sizes, the steps)."""
+            best: list[tuple[float, frozenset[str], list[int], list[PlanStep]] | None] = [None] * (n + 1)
+            best[0] = (0.0, self.state.facts, [], [])
             for j in range(1, n + 1):
                 for g in range(1, min(self.ep.groups, j, n - 1) + 1):  # a group of all n: the joint call
                     prev = best[j - g]
                     left = until - _time.perf_counter()
                     if prev is None or (g > 1 and left <= 0):
                         continue
-                    r, after = plan_group(prev[1], tasks[j - g:j], limit=None if g == 1 else min(left, self.setup.time_limit(g)))
-                    if r is None or not holds(tasks[:j], after):
+                    r, after = plan_group(prev[1], order[j - g:j], limit=None if g == 1 else min(left, self.setup.time_limit(g)))
+                    if r is None or not holds(order[:j], after):
                         continue
                     if best[j] is None or prev[0] + r.cost < best[j][0]:
                         best[j] = (prev[0] + r.cost, after, prev[2] + [g], prev[3] + list(r.steps))
+            return best
+
+        best: list = [None] * (n + 1)
+        by_activity, activity_order = None, self._by_activity(tasks)
+        if len(pieces) == n and self.ep.groups > 1:
+            best = groups_of(tasks)
+        if len(pieces) == n:
+            # the same with each activity's tasks together (tasks of one activity share rooms and
+            # things, and a day interleaves activities), and each activity's tasks as one group, the
+            # activities in every order: candidates for all the tasks only (a prefix of such an
+            # order is not a prefix of the tasks)
+            if self.ep.by_activity:
+                if activity_order != tasks and self.ep.groups > 1:
+                    by_activity = groups_of(activity_order)[n]
+                    by_activity = (*by_activity, activity_order) if by_activity else None
+                for c in self._activities_whole(activity_order, plan_group, holds, until):
+                    if by_activity is None or c[0] < by_activity[0]:
+                        by_activity = c
         # all the tasks jointly, with the rest of the budget
         bound = min([seq_cost] + [c.cost for c in (kept, merged) if c is not None])
         joint = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=bound,
@@ -388,6 +415,9 @@ class Episode:
         if grouped:
             g_gain, j, b = max(grouped, key=lambda x: (x[0], x[1]))
             options["grouped"] = (g_gain, j, PlanResult(status="solved", steps=b[3], cost=b[0]))
+        if by_activity is not None and complete:
+            options["by_activity"] = (gain(by_activity[0], n), n, PlanResult(status="solved", steps=by_activity[3],
+                                                                              cost=by_activity[0]))
         if kept is not None:
             options["kept"] = (gain(kept.cost, n), n, kept)
         if merged is not None:
@@ -402,6 +432,10 @@ class Episode:
             "joint": {"status": joint.status.value, "cost": joint.cost, "planning_time": joint.planning_time,
                       "message": joint.message},
             "grouped": {str(j): {"cost": b[0], "groups": b[2]} for j, b in enumerate(best) if j >= 1 and b is not None},
+            **({"by_activity": {"order": by_activity[4] if by_activity else activity_order,
+                                "cost": by_activity[0] if by_activity else None,
+                                "groups": by_activity[2] if by_activity else None}}
+               if by_activity is not None else {}),
             "confidence": confidence, "gain": {k: v[0] for k, v in options.items()},
             **({"left_out": left_out} if left_out else {}),
         }
@@ -411,7 +445,7 @@ class Episode:
             return None
         prefer = "sequential" if self.ep.guard_fallback == "sequential" and "sequential" in options else "alone"
         winner = prefer if prefer in options else next(iter(options))
-        doing_more = ("kept", "merged", "joint", "grouped")
+        doing_more = ("kept", "merged", "joint", "grouped", "by_activity")
         for name in doing_more:  # a plan that does more only when it strictly pays more
             if name in options and options[name][0] > options[winner][0]:
                 winner = name
@@ -422,12 +456,62 @@ class Episode:
             groups = best[covered][2]
             result = result.model_copy(update={"message": f"the tasks in groups of {groups}"})
             record["groups"] = groups
+        elif winner == "by_activity":
+            result = result.model_copy(update={
+                "message": f"the tasks by activity, {' '.join(by_activity[4])}, in groups of {by_activity[2]}"})
+            record["groups"] = by_activity[2]
         result = result.model_copy(update={
             "planning_time": self.planning_time - spent, "engine": result.engine or joint.engine,
             "configuration": result.configuration or joint.configuration})
         entry = self._entry(tid, tasks[:covered], result, [])
         entry["guard"] = {**record, "winner": winner}
         return result
+
+    def _by_activity(self, tasks: list[str]) -> list[str]:
+        """``tasks`` with each activity's tasks together: the activities in the order they first
+        come, each one's tasks in their own order (a task of no activity stays on its own). The
+        current task stays first."""
+        key = lambda t: self.lib.get(t).activity or f"\0{t}"  # noqa: E731
+        first = {}
+        for t in tasks:
+            first.setdefault(key(t), len(first))
+        return sorted(tasks, key=lambda t: first[key(t)])  # stable: each activity's own order
+
+    def _activities_whole(self, order: list[str], plan_group, holds, until: float) -> list[tuple]:
+        """Each activity's tasks of ``order`` (grouped by :meth:`_by_activity`) planned as one
+        joint group, the activities one after another in every order (at most
+        :data:`MAX_ACTIVITIES` activities; a group's plan from a state is made once): (cost, the
+        state it leaves, the group sizes, the steps, the task order) for each order that plans,
+        until ``until``."""
+        import itertools
+
+        acts: list[list[str]] = []
+        for t in order:
+            if acts and self.lib.get(t).activity and self.lib.get(acts[-1][0]).activity == self.lib.get(t).activity:
+                acts[-1].append(t)
+            else:
+                acts.append([t])
+        if len(acts) < 2 or len(acts) > MAX_ACTIVITIES or all(len(a) == 1 for a in acts):
+            return []
+        made: dict[tuple, tuple] = {}
+        out = []
+        for perm in itertools.permutations(acts):
+            facts, cost, steps = self.state.facts, 0.0, []
+            for group in perm:
+                key = (facts, tuple(group))
+                if key not in made:
+                    left = until - _time.perf_counter()
+                    if left <= 0:
+                        return out
+                    made[key] = plan_group(facts, list(group), limit=min(left, self.setup.time_limit(len(group))))
+                r, after = made[key]
+                if r is None:
+                    break
+                facts, cost, steps = after, cost + r.cost, steps + list(r.steps)
+            else:
+                if holds(order, facts):
+                    out.append((cost, facts, [len(g) for g in perm], steps, [t for g in perm for t in g]))
+        return out
 
     def _kept(self, tasks: list[str], one_by_one, holds) -> PlanResult | None:
         """Receding: the last plan's steps not carried out, when they still run from this state

@@ -83,6 +83,31 @@ def test_the_joint_plan_wins_when_it_is_cheaper():
     assert record["planning_time"] == pytest.approx(sum(p["planning_time"] for p in record["plans"]))
 
 
+# a day interleaves activities: one by one the agent leaves the kitchen for the cleaning
+# supplies and comes back; with each activity's tasks together it does not
+INTERLEAVED = ["get_vegetable", "collect_cleaning_supplies", "clean_vegetable"]
+
+
+def test_the_tasks_grouped_by_activity_win_when_the_day_interleaves_activities():
+    setup = household("lama-cost-first", horizon=2)
+    record = run_episode(setup, INTERLEAVED, [], anticipate=True, seed=1)
+    myopic = run_episode(setup, INTERLEAVED, [], anticipate=False, seed=1)
+    first = record["plans"][0]
+    guard = first["guard"]
+    assert guard["by_activity"]["order"] == ["get_vegetable", "clean_vegetable", "collect_cleaning_supplies"]
+    assert sum(guard["by_activity"]["groups"]) == 3
+    assert guard["winner"] == "by_activity" and first["tasks"] == INTERLEAVED
+    others = [guard["sequential"]["cost"], guard["joint"]["cost"], guard["grouped"]["3"]["cost"]]
+    assert guard["by_activity"]["cost"] < min(c for c in others if c is not None)
+    assert guard["gain"]["by_activity"] == pytest.approx(guard["sequential"]["cost"] - guard["by_activity"]["cost"])
+    assert [t["status"] for t in record["tasks"]] == ["done", "already-done", "already-done"]
+    assert record["execution_time"] == first["cost"] == guard["by_activity"]["cost"] < myopic["execution_time"]
+    # off: no such candidate, and a dearer day
+    off = run_episode(household("lama-cost-first", horizon=2, by_activity=False), INTERLEAVED, [], anticipate=True, seed=1)
+    assert "by_activity" not in off["plans"][0]["guard"] and "by_activity" not in off["plans"][0]["guard"]["gain"]
+    assert off["execution_time"] > record["execution_time"]
+
+
 def test_the_merged_candidate_is_the_tasks_one_by_one_with_windows_replanned():
     # collecting the supplies, then dusting: one by one the agent walks twice; a window over
     # both tasks' steps (the whole plan here) merges the trips, as the joint plan does
