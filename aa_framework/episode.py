@@ -469,8 +469,9 @@ class Episode:
 
     def _by_activity(self, tasks: list[str]) -> list[str]:
         """``tasks`` with each activity's tasks together: the activities in the order they first
-        come, each one's tasks in their own order (a task of no activity stays on its own). The
-        current task stays first."""
+        come, each one's tasks in their own order (a task of no activity stays on its own): the
+        current task stays first. (:meth:`_activities_whole` then tries the activities in every
+        order, as a joint plan may do the current task after others.)"""
         key = lambda t: self.lib.get(t).activity or f"\0{t}"  # noqa: E731
         first = {}
         for t in tasks:

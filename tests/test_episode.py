@@ -332,6 +332,9 @@ def household():
         "domain": "household",
         "anticipator": {"plugin": "oracle", "horizon": 2, "fallback": None},
         "planner": {"plugin": "fast-downward", "config": "lama-first", "time_limit": 30},
+        # the interruption's scenario needs the vegetable taken out first: with by_activity the
+        # guard's first chunk collects the dishes first (5 s cheaper), and nothing is to undo
+        "episode": {"by_activity": False},
         "interruptions": [{"after_step": 4, "prompt": "There is an urgent meeting now. Do not prepare breakfast",
                            "tasks": ["put_vegetables_back", "set_up_laptop", "prepare_clean_clothes"]}],
     }))
