@@ -42,6 +42,7 @@ arguments) with ``ExecutionResult.details["fault"]``; the task then fails at onc
 
 from __future__ import annotations
 
+import itertools
 import math
 import time as _time
 import zlib
@@ -276,7 +277,7 @@ class Episode:
           problems are where a planner's plans are good; they are planned first, with at most
           half of what is left of the call's budget;
         - ``by_activity`` (``episode.by_activity``, on by default): the tasks with each
-          activity's tasks together (:meth:`_by_activity`), in consecutive groups as above, and
+          activity's tasks together (:meth:`_activity_groups`), in consecutive groups as above, and
           each activity's tasks as one joint group with the activities in every order
           (:meth:`_activities_whole`); the cheapest of these, for all the tasks (a day interleaves
           activities, and one activity's tasks share rooms and things); within the same half;
@@ -381,21 +382,22 @@ class Episode:
             return best
 
         best: list = [None] * (n + 1)
-        by_activity, activity_order = None, self._by_activity(tasks)
+        by_activity = None
         if len(pieces) == n and self.ep.groups > 1:
             best = groups_of(tasks)
-        if len(pieces) == n:
+        if len(pieces) == n and self.ep.by_activity:
             # the same with each activity's tasks together (tasks of one activity share rooms and
             # things, and a day interleaves activities), and each activity's tasks as one group, the
             # activities in every order: candidates for all the tasks only (a prefix of such an
             # order is not a prefix of the tasks)
-            if self.ep.by_activity:
-                if activity_order != tasks and self.ep.groups > 1:
-                    by_activity = groups_of(activity_order)[n]
-                    by_activity = (*by_activity, activity_order) if by_activity else None
-                for c in self._activities_whole(activity_order, plan_group, holds, until):
-                    if by_activity is None or c[0] < by_activity[0]:
-                        by_activity = c
+            acts = self._activity_groups(tasks)
+            order = [t for a in acts for t in a]
+            if order != tasks and self.ep.groups > 1:
+                dp = groups_of(order)[n]
+                by_activity = (*dp, order) if dp is not None else None
+            for c in self._activities_whole(acts, plan_group, holds, until):
+                if by_activity is None or c[0] < by_activity[0]:
+                    by_activity = c
         # all the tasks jointly, with the rest of the budget
         bound = min([seq_cost] + [c.cost for c in (kept, merged) if c is not None])
         joint = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=bound,
@@ -432,9 +434,7 @@ class Episode:
             "joint": {"status": joint.status.value, "cost": joint.cost, "planning_time": joint.planning_time,
                       "message": joint.message},
             "grouped": {str(j): {"cost": b[0], "groups": b[2]} for j, b in enumerate(best) if j >= 1 and b is not None},
-            **({"by_activity": {"order": by_activity[4] if by_activity else activity_order,
-                                "cost": by_activity[0] if by_activity else None,
-                                "groups": by_activity[2] if by_activity else None}}
+            **({"by_activity": {"order": by_activity[4], "cost": by_activity[0], "groups": by_activity[2]}}
                if by_activity is not None else {}),
             "confidence": confidence, "gain": {k: v[0] for k, v in options.items()},
             **({"left_out": left_out} if left_out else {}),
@@ -467,33 +467,25 @@ class Episode:
         entry["guard"] = {**record, "winner": winner}
         return result
 
-    def _by_activity(self, tasks: list[str]) -> list[str]:
-        """``tasks`` with each activity's tasks together: the activities in the order they first
-        come, each one's tasks in their own order (a task of no activity stays on its own): the
-        current task stays first. (:meth:`_activities_whole` then tries the activities in every
-        order, as a joint plan may do the current task after others.)"""
-        key = lambda t: self.lib.get(t).activity or f"\0{t}"  # noqa: E731
-        first = {}
+    def _activity_groups(self, tasks: list[str]) -> list[list[str]]:
+        """``tasks`` by activity: one list per activity, in the order the activities first
+        come, each with its tasks in their own order (a task of no activity is a list of its
+        own); the current task's activity first."""
+        groups: dict[str, list[str]] = {}
         for t in tasks:
-            first.setdefault(key(t), len(first))
-        return sorted(tasks, key=lambda t: first[key(t)])  # stable: each activity's own order
+            groups.setdefault(self.lib.get(t).activity or f"\0{t}", []).append(t)
+        return list(groups.values())
 
-    def _activities_whole(self, order: list[str], plan_group, holds, until: float) -> list[tuple]:
-        """Each activity's tasks of ``order`` (grouped by :meth:`_by_activity`) planned as one
-        joint group, the activities one after another in every order (at most
+    def _activities_whole(self, acts: list[list[str]], plan_group, holds, until: float) -> list[tuple]:
+        """Each activity's tasks (``acts``, from :meth:`_activity_groups`) planned as one joint
+        group, the activities one after another in every order (at most
         :data:`MAX_ACTIVITIES` activities; a group's plan from a state is made once): (cost, the
         state it leaves, the group sizes, the steps, the task order) for each order that plans,
-        until ``until``."""
-        import itertools
-
-        acts: list[list[str]] = []
-        for t in order:
-            if acts and self.lib.get(t).activity and self.lib.get(acts[-1][0]).activity == self.lib.get(t).activity:
-                acts[-1].append(t)
-            else:
-                acts.append([t])
+        until ``until``. An order may put the current task after another activity's tasks, as
+        a joint plan may."""
         if len(acts) < 2 or len(acts) > MAX_ACTIVITIES or all(len(a) == 1 for a in acts):
             return []
+        tasks = [t for a in acts for t in a]
         made: dict[tuple, tuple] = {}
         out = []
         for perm in itertools.permutations(acts):
@@ -510,7 +502,7 @@ class Episode:
                     break
                 facts, cost, steps = after, cost + r.cost, steps + list(r.steps)
             else:
-                if holds(order, facts):
+                if holds(tasks, facts):
                     out.append((cost, facts, [len(g) for g in perm], steps, [t for g in perm for t in g]))
         return out
 
