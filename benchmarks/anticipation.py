@@ -264,7 +264,7 @@ def main() -> int:
     items = cases(domain, args.prompts, args.seed, args.horizon)
     results: dict[str, dict] = {}
     for name in [s for s in args.settings.split(",") if s]:
-        opts = {"model": args.model, "cache": args.cache, "retries": args.retries, **SETTINGS[name]}
+        opts = {"model": args.model, "cache": args.cache, "retries": args.retries, **SETTINGS[name], **parse_sets(args.set)}
         llm = reg.build("anticipator", "llm", opts)
         results[f"{args.model} {name}"] = run(llm, items, acts, label=name)
     if not args.no_markov:

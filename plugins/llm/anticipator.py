@@ -57,6 +57,10 @@ class LLM:
         max_tokens: int | None = Field(None, ge=1, description="Default: enough for `horizon` ids.")
         timeout: float = Field(60.0, gt=0, description="Seconds per call: a deadline (docs/anticipators.md).")
         examples: bool = Field(False, description="Add two worked examples (the paper's 'with context').")
+        examples_at: Literal["end", "start"] = Field(
+            "end", description="Scoring: where the example days go among the prompt's days: end (after the "
+            "earlier days, nearest to today) or start (before them).",
+        )
         constrain: Literal["auto", "none", "order"] = Field(
             "auto", description="order: only tasks that can come next; auto: order for local/ models."
         )
@@ -96,7 +100,8 @@ class LLM:
         if self.scoring and not self.local and not o.api_base:
             raise BadInput("mode: score over a server needs api_base (an OpenAI-compatible /completions endpoint "
                            "that returns the prompt's log-probabilities); use mode: generate otherwise")
-        self.prompts = LLMPrompts(o.prompt_dir, {n: getattr(o, f"{n}_template") for n in TEMPLATES}, o.examples)
+        self.prompts = LLMPrompts(o.prompt_dir, {n: getattr(o, f"{n}_template") for n in TEMPLATES}, o.examples,
+                                  examples_at=o.examples_at)
         self.cache = Cache((o.cache_dir or default_cache_dir()) if o.cache else None)
         if o.api_key_env and not os.environ.get(o.api_key_env):
             raise BadInput(f"api_key_env names {o.api_key_env}, which is not set in the environment")

@@ -82,9 +82,10 @@ def library_names_json(library: TaskLibrary, include_extra: bool) -> str:
 class LLMPrompts(Prompts):
     """The prompts of one anticipator (``examples`` on or off)."""
 
-    def __init__(self, folder: str | None, files: dict[str, str | None], examples: bool):
+    def __init__(self, folder: str | None, files: dict[str, str | None], examples: bool, examples_at: str = "end"):
         super().__init__(folder, files)
         self.examples = examples
+        self.examples_at = examples_at
 
     def messages(self, request: AnticipationRequest) -> list[dict[str, str]]:
         """The system and user messages for ``request`` (without the final question)."""
@@ -118,11 +119,14 @@ class LLMPrompts(Prompts):
         return library[task_id].name + "\n"
 
     def scoring(self, request: AnticipationRequest) -> tuple[str, str]:
-        """(what stays the same during the day, today's part so far)."""
+        """(what stays the same during the day, today's part so far). The example days come
+        after the earlier days (``examples_at: end``: the days nearest to today are shaped
+        like today) or before them (``start``)."""
         lib = request.tasks
         days = [list(d) for d in request.history]
         if self.examples:
-            days = [obs + ans for obs, ans in example_days(request)] + days
+            shown = [obs + ans for obs, ans in example_days(request)]
+            days = days + shown if self.examples_at == "end" else shown + days
         text = "".join(
             self.fill("score_day", number=i + 1, tasks="".join(self.line(lib, t) for t in day))
             for i, day in enumerate(days)
