@@ -6,7 +6,7 @@
 # histories and prompts. Measures (aa_framework.metrics.anticipation_scores): miss ratio,
 # POC, KRCC, incorrect, repeats, success.
 #
-#   aa run configs/paper/anticipation.yaml                       offline: local/smollm2
+#   aa run configs/paper/anticipation.yaml                       offline: local/gemma3 (Gemma 3 270M, the default local model)
 #   aa run configs/paper/anticipation.yaml -o runs/paper/anticipation-gpt-4o \
 #     --set experiment.sweep.anticipator='[{plugin: llm, model: gpt-4o, examples: false}, {plugin: llm, model: gpt-4o, examples: true}, {plugin: markov}]'
 #
@@ -29,6 +29,6 @@ experiment:
   workers: 2                               # two processes, each with its own local model (one per core); more for remote APIs
   sweep:
     anticipator:
-      - {plugin: llm, model: local/smollm2, examples: false}   # the paper's "without context" (scored: mode auto)
-      - {plugin: llm, model: local/smollm2, examples: true}    # the paper's "with context" (two example days)
+      - {plugin: llm, model: local/gemma3, examples: false}   # the paper's "without context" (scored: mode auto)
+      - {plugin: llm, model: local/gemma3, examples: true}    # the paper's "with context" (two example days)
       - {plugin: markov, routines: 100}                        # first-order chain over 100 sampled days
