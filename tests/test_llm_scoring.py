@@ -161,6 +161,19 @@ def test_scoring_over_http_ranks_by_the_servers_log_probabilities(tmp_path):
         assert answer.confidence[0] > 0.5 and answer.usage["mode"] == "score"
 
 
+def test_sharpness_scales_the_scores_before_the_softmax(tmp_path):
+    ranked = {}
+    for sharpness in (1.0, 2.0):
+        with ScriptedServer(likes("Cut the grass")) as srv:
+            ranked[sharpness] = http_llm(srv, tmp_path / str(sharpness), sharpness=sharpness).rank(repeating(2))
+    raw, sharp = ranked[1.0], ranked[2.0]
+    assert [t for t, _ in raw] == [t for t, _ in sharp] and raw[0][0] == "cut_grass"
+    assert sum(p for _, p in sharp) == pytest.approx(1.0)
+    squared = [p * p for _, p in raw]
+    assert [p for _, p in sharp] == pytest.approx([q / sum(squared) for q in squared])
+    assert sharp[0][1] > raw[0][1]
+
+
 def test_a_server_without_prompt_logprobs_is_a_recorded_fallback(tmp_path):
     """What a chat-only server does when asked to score: the anticipator gives up with a
     clear reason, and the core records the fallback's answer."""

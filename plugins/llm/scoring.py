@@ -9,7 +9,10 @@ token on average (``normalise: mean``) or in total (``sum``). The best candidate
 next anticipated task; its name is appended to today's list and the next step is scored
 the same way, ``horizon`` times (greedy), or with ``beam`` partial answers kept at each
 step. ``Anticipation.confidence`` holds, per position, the softmax of that step's
-candidate scores at the chosen task: the probability of that task given the earlier ones.
+candidate scores (times ``sharpness``) at the chosen task: the probability of that task
+given the earlier ones. A mean log-probability per token is flatter than a probability, so
+the softmax of the raw scores is underconfident; ``sharpness`` (a temperature's inverse,
+fitted on the log-loss of the true next task over seeded days) makes it calibrated.
 
 A backend gives the token log-probabilities: the in-process model
 (:class:`aa_plugins.llm.local.Scorer`, which keeps the day's evaluated prefix) or an
@@ -42,9 +45,9 @@ def candidates(request: AnticipationRequest, chosen: list[str], order: bool, ext
     return [t.id for t in request.tasks if t.id not in seen and (t.activity is not None or extra)]
 
 
-def softmax(scores: list[float]) -> list[float]:
+def softmax(scores: list[float], sharpness: float = 1.0) -> list[float]:
     top = max(scores)
-    exps = [math.exp(s - top) for s in scores]
+    exps = [math.exp(sharpness * (s - top)) for s in scores]
     total = sum(exps)
     return [e / total for e in exps]
 
@@ -63,9 +66,11 @@ class _Hypothesis:
 
 
 def step(request: AnticipationRequest, chosen: list[str], *, prefix: str, today: str, line: Callable[[str], str],
-         backend: Backend, order: bool, extra: bool, normalise: str = "mean") -> list[tuple[str, float, float]]:
+         backend: Backend, order: bool, extra: bool, normalise: str = "mean",
+         sharpness: float = 1.0) -> list[tuple[str, float, float]]:
     """The candidates after ``chosen``, each with its score and probability (the softmax of
-    the scores over the candidates), best first; empty when nothing can come next."""
+    the scores times ``sharpness`` over the candidates), best first; empty when nothing can
+    come next."""
     options = candidates(request, chosen, order, extra)
     if not options:
         return []
@@ -74,7 +79,7 @@ def step(request: AnticipationRequest, chosen: list[str], *, prefix: str, today:
     if len(logprobs) != len(options):
         raise AnticipationFailed(f"the backend scored {len(logprobs)} of {len(options)} candidates")
     scores = [normalised(lp, normalise) for lp in logprobs]
-    probs = softmax(scores)
+    probs = softmax(scores, sharpness)
     return sorted(zip(options, scores, probs), key=lambda x: -x[1])
 
 
@@ -83,7 +88,7 @@ def search(request: AnticipationRequest, *, beam: int = 1, **how) -> tuple[list[
 
     ``how`` is :func:`step`'s: ``prefix`` the text that stays the same during a day,
     ``today`` today's part so far, ``line(task_id)`` the text of one task in the list (its
-    continuation), the ``backend``, ``order``, ``extra`` and ``normalise``."""
+    continuation), the ``backend``, ``order``, ``extra``, ``normalise`` and ``sharpness``."""
     beams = [_Hypothesis()]
     scored = 0
     for _ in range(request.horizon):
