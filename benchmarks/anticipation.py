@@ -147,7 +147,7 @@ def episode(reg, domain, args) -> int:
     history = domain.history(2, args.seed)
     horizon = args.horizon or 3
     llm = reg.build("anticipator", "llm", {"model": args.model, "cache": False, "examples": True,
-                                            "constrain": "order", "retries": args.retries})
+                                            "constrain": "order", "retries": args.retries, **parse_sets(args.set)})
     seconds, calls = [], []
     for k in range(1, len(day)):
         req = AnticipationRequest(observed=day[:k], horizon=horizon, tasks=lib, history=history, seed=args.seed)
