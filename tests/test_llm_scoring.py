@@ -157,7 +157,7 @@ def test_scoring_over_http_ranks_by_the_servers_log_probabilities(tmp_path):
         assert srv.calls == 3  # one completions request per candidate
         prompts = [r["body"]["prompt"] for r in srv.requests]
         assert all(p.startswith("A person's household tasks") for p in prompts)
-        assert {p.rsplit("\n", 2)[-2] for p in prompts} == {"Cut vegetable", "Collect dirty dishes", "Cut grass"}
+        assert {p.rsplit("\n", 1)[-1] for p in prompts} == {"Cut vegetable", "Collect dirty dishes", "Cut grass"}
         assert answer.confidence[0] > 0.5 and answer.usage["mode"] == "score"
 
 

@@ -49,9 +49,13 @@ class LLM:
             "mean", description="Scoring: a candidate's log-probability per token (mean) or in total (sum)."
         )
         beam: int = Field(1, ge=1, le=16, description="Scoring: partial answers kept per step (1: greedy).")
+        line_end: bool = Field(
+            False, description="Scoring: score each candidate's line end (the newline after its name) as well as "
+            "its name.",
+        )
         sharpness: float = Field(
-            1.7, gt=0, le=20, description="Scoring: the candidates' scores are multiplied by this before the "
-            "softmax that gives the confidences (1: the raw scores; 1.7 fits Gemma 3 270M's, docs/anticipators.md).",
+            1.3, gt=0, le=20, description="Scoring: the candidates' scores are multiplied by this before the "
+            "softmax that gives the confidences (1: the raw scores; 1.3 fits Gemma 3 270M's, docs/anticipators.md).",
         )
         score_start: str = Field(
             "", description="Scoring: text that starts the prompt, read with the model's special tokens (e.g. "
@@ -190,7 +194,8 @@ class LLM:
         prefix, today = self.prompts.scoring(request)
         return {"prefix": prefix, "today": today, "line": lambda t: self.prompts.line(request.tasks, t),
                 "backend": self._scorer(counts), "order": self.order, "extra": request.context is not None,
-                "normalise": self.options.normalise, "sharpness": self.options.sharpness}
+                "normalise": self.options.normalise, "sharpness": self.options.sharpness,
+                "line_end": self.options.line_end}
 
     def _score(self, request: AnticipationRequest, stats: generation.Stats) -> Anticipation:
         counts = {"steps": 0, "cached": 0, "prompt_tokens": 0}

@@ -4,7 +4,7 @@ A small model cannot be asked to *write* the answer, but it can say how likely e
 allowed answer is. The prompt is plain text (:meth:`Prompts.scoring`): the earlier days as
 lists of task names, the worked examples as more such days, then today's tasks so far.
 Each candidate (the tasks that can come next, see :func:`candidates`) is scored by the
-log-probability of its name (and the line's end) as the continuation of that text, per
+log-probability of its name (with ``line_end``, and the line's end) as the continuation of that text, per
 token on average (``normalise: mean``) or in total (``sum``). The best candidate is the
 next anticipated task; its name is appended to today's list and the next step is scored
 the same way, ``horizon`` times (greedy), or with ``beam`` partial answers kept at each
@@ -67,7 +67,7 @@ class _Hypothesis:
 
 def step(request: AnticipationRequest, chosen: list[str], *, prefix: str, today: str, line: Callable[[str], str],
          backend: Backend, order: bool, extra: bool, normalise: str = "mean",
-         sharpness: float = 1.0) -> list[tuple[str, float, float]]:
+         sharpness: float = 1.0, line_end: bool = False) -> list[tuple[str, float, float]]:
     """The candidates after ``chosen``, each with its score and probability (the softmax of
     the scores times ``sharpness`` over the candidates), best first; empty when nothing can
     come next."""
@@ -75,7 +75,10 @@ def step(request: AnticipationRequest, chosen: list[str], *, prefix: str, today:
     if not options:
         return []
     text = today + "".join(line(t) for t in chosen)
-    logprobs = backend(prefix, text, [line(t) for t in options])
+    continuations = [line(t) for t in options]
+    if not line_end:  # the names alone: their line end is one more token to evaluate for each
+        continuations = [c.rstrip("\n") or c for c in continuations]
+    logprobs = backend(prefix, text, continuations)
     if len(logprobs) != len(options):
         raise AnticipationFailed(f"the backend scored {len(logprobs)} of {len(options)} candidates")
     scores = [normalised(lp, normalise) for lp in logprobs]
@@ -88,7 +91,8 @@ def search(request: AnticipationRequest, *, beam: int = 1, **how) -> tuple[list[
 
     ``how`` is :func:`step`'s: ``prefix`` the text that stays the same during a day,
     ``today`` today's part so far, ``line(task_id)`` the text of one task in the list (its
-    continuation), the ``backend``, ``order``, ``extra``, ``normalise`` and ``sharpness``."""
+    continuation), the ``backend``, ``order``, ``extra``, ``normalise``, ``sharpness`` and
+    ``line_end``."""
     beams = [_Hypothesis()]
     scored = 0
     for _ in range(request.horizon):
