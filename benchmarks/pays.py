@@ -38,7 +38,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     cells: dict[tuple, list[dict]] = defaultdict(list)
     for r in rows(args.results):
-        key = tuple(sorted((k, v) for k, v in r["cell"].items() if k != "routine.seed"))
+        key = tuple(sorted((k, v if not isinstance(v, (dict, list)) else json.dumps(v, sort_keys=True))
+                           for k, v in r["cell"].items() if k != "routine.seed"))
         cells[key].append(r)
     print("| cell | k | days | mean ratio | mean over distinct days | worst day | days > 1.00 | not ok | "
           "mean plan length ratio | execution s, all days (anticipating / myopic) | planning s per day (anticipating / myopic) |")
