@@ -5,21 +5,23 @@ The whole story, one module per part:
 1. **The model** is one litellm string (:mod:`.calls`): ``openai/gpt-4o``,
    ``anthropic/claude-...``, ``azure/DEPLOYMENT``, ``ollama/llama3``, ``hosted_vllm/...``,
    any OpenAI-compatible server (``openai/NAME`` + ``api_base``), or the embedded offline
-   model ``local/smollm2`` (:mod:`.local`, llama.cpp in this process).
+   models ``local/gemma3`` (the default) and ``local/smollm2`` (:mod:`.local`, llama.cpp in
+   this process).
 2. **The prompt** (:mod:`.prompts`) holds the task library, the earlier days' routines,
    optionally worked examples (``examples: true``, the paper's "with context") and the
-   person's own words, then today's tasks so far. What stays the same during a day comes
-   first, so a server or llama.cpp reuses its evaluation.
+   person's own words, then today's tasks so far; in the scoring prompt the example days
+   come after the earlier days, nearest to today (``examples_at``). What stays the same
+   during a day comes first, so a server or llama.cpp reuses its evaluation.
 3. **The candidates** are the closed task set: with ``constrain: order`` (the default for
    ``local/`` models) each activity's next task, started or not; otherwise every task not
    yet seen (:func:`.scoring.candidates`).
 4. **Scoring** (``mode: score``, the default for ``local/`` models; :mod:`.scoring`): each
-   candidate's name is scored by its log-likelihood as the continuation of a plain-text
-   prompt, the best taken, ``horizon`` times (greedy, or ``beam``). In process the day's
+   candidate's name (``line_end``: and its newline) is scored by its log-likelihood as the
+   continuation of a plain-text prompt, the best taken, ``horizon`` times (greedy, or ``beam``). In process the day's
    evaluated prefix is kept and the candidates share it; over HTTP the completions
    endpoint returns the prompt's own log-probabilities (``echo`` + ``logprobs``, as
    llama.cpp's server and vLLM serve it). ``Anticipation.confidence`` is, per position, the
-   softmax over that step's candidates.
+   softmax over that step's candidates of their scores times ``sharpness`` (calibrated).
 5. **Generation** (``mode: generate``, the default for providers; :mod:`.generation`): the
    model writes JSON; with ``constrain: order`` and a backend that takes a schema it picks
    step by step from an enum of the allowed ids, otherwise the whole list is validated and
