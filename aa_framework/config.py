@@ -122,6 +122,10 @@ class EpisodeSection(Section):
         True, description="Guard: also group the tasks with each activity's tasks together (activities in the "
         "order they first come, each activity's tasks in their order), a candidate for all of them."
     )
+    activity_orders: Literal["first", "every"] = Field(
+        "first", description="Guard, by_activity: the consecutive groups with the activities in the order they "
+        "first come, or in every order (at most three activities: six orders; more planning)."
+    )
     merge: float = Field(
         0.0, ge=0, le=600, description="Guard: seconds at most for making the tasks-one-by-one plan cheaper by "
         "replanning windows of it (aa_framework/improve.py), a candidate beside the joint plan (0: none)."

@@ -277,7 +277,9 @@ class Episode:
           problems are where a planner's plans are good; they are planned first, with at most
           half of what is left of the call's budget;
         - ``by_activity`` (``episode.by_activity``, on by default): the tasks with each
-          activity's tasks together (:meth:`_activity_groups`), in consecutive groups as above, and
+          activity's tasks together (:meth:`_activity_groups`), in consecutive groups as above
+          (the activities in the order they first come, or with ``episode.activity_orders:
+          every`` in every order), and
           each activity's tasks as one joint group with the activities in every order
           (:meth:`_activities_whole`); the cheapest of these, for all the tasks (a day interleaves
           activities, and one activity's tasks share rooms and things); within the same half;
@@ -316,20 +318,28 @@ class Episode:
         holds = lambda ts, f: all(set(self.goal(t)) <= f for t in ts)  # noqa: E731
 
         failures: list[PlanResult] = []
+        made: dict[tuple, tuple[PlanResult, frozenset[str]]] = {}  # (facts, group) -> a plan found in this call
 
         def plan_group(facts: frozenset[str], group: list[str], bound: float | None = None,
                        limit: float | None = None) -> tuple[PlanResult | None, frozenset[str]]:
-            """A plan for ``group`` from ``facts`` and the state it leaves (None: no plan)."""
+            """A plan for ``group`` from ``facts`` and the state it leaves (None: no plan); a group
+            planned from the same state earlier in this call is not planned again."""
             if holds(group, facts):
                 return PlanResult(status="solved", steps=[], cost=0.0), facts
+            key = (facts, tuple(group))
+            if bound is None and key in made:
+                return made[key]
             r = self.solve(State(facts=facts), self.setup.domain.goal_of(group), [], len(group), bound=bound, limit=limit)
             if not r.solved:
                 failures.append(r)
                 return None, facts
             try:
-                return r, (self.world.run(facts, list(r.steps))[-1] if r.steps else facts)
+                out = r, (self.world.run(facts, list(r.steps))[-1] if r.steps else facts)
             except Exception:  # the executor's world may differ from the planner's
                 return None, facts
+            if bound is None:
+                made[key] = out
+            return out
 
         def one_by_one(facts: frozenset[str], group: list[str]) -> tuple[list[PlanResult], frozenset[str]]:
             """Plans for ``group``'s tasks one after another from ``facts``, up to the first that
@@ -382,7 +392,7 @@ class Episode:
             return best
 
         best: list = [None] * (n + 1)
-        by_activity = None
+        by_activity, orders_grouped = None, 0
         if len(pieces) == n and self.ep.groups > 1:
             best = groups_of(tasks)
         if len(pieces) == n and self.ep.by_activity:
@@ -391,10 +401,15 @@ class Episode:
             # activities in every order: candidates for all the tasks only (a prefix of such an
             # order is not a prefix of the tasks)
             acts = self._activity_groups(tasks)
-            order = [t for a in acts for t in a]
-            if order != tasks and self.ep.groups > 1:
-                dp = groups_of(order)[n]
-                by_activity = (*dp, order) if dp is not None else None
+            orders = ([acts] if self.ep.activity_orders == "first" or len(acts) > MAX_ACTIVITIES
+                      else list(itertools.permutations(acts)))
+            for perm in orders:
+                order = [t for a in perm for t in a]
+                if order != tasks and self.ep.groups > 1:
+                    orders_grouped += 1
+                    dp = groups_of(order)[n]
+                    if dp is not None and (by_activity is None or dp[0] < by_activity[0]):
+                        by_activity = (*dp, order)
             for c in self._activities_whole(acts, plan_group, holds, until):
                 if by_activity is None or c[0] < by_activity[0]:
                     by_activity = c
@@ -434,7 +449,8 @@ class Episode:
             "joint": {"status": joint.status.value, "cost": joint.cost, "planning_time": joint.planning_time,
                       "message": joint.message},
             "grouped": {str(j): {"cost": b[0], "groups": b[2]} for j, b in enumerate(best) if j >= 1 and b is not None},
-            **({"by_activity": {"order": by_activity[4], "cost": by_activity[0], "groups": by_activity[2]}}
+            **({"by_activity": {"order": by_activity[4], "cost": by_activity[0], "groups": by_activity[2],
+                                "orders_grouped": orders_grouped}}
                if by_activity is not None else {}),
             "confidence": confidence, "gain": {k: v[0] for k, v in options.items()},
             **({"left_out": left_out} if left_out else {}),

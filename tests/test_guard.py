@@ -102,6 +102,12 @@ def test_the_tasks_grouped_by_activity_win_when_the_day_interleaves_activities()
     assert guard["gain"]["by_activity"] == pytest.approx(guard["sequential"]["cost"] - guard["by_activity"]["cost"])
     assert [t["status"] for t in record["tasks"]] == ["done", "already-done", "already-done"]
     assert record["execution_time"] == first["cost"] == guard["by_activity"]["cost"] < myopic["execution_time"]
+    assert guard["by_activity"]["orders_grouped"] == 1  # the activities in the order they first come
+    # every order of the activities in groups too: here also the cleaning supplies first
+    every = run_episode(household("lama-cost-first", horizon=2, activity_orders="every"), INTERLEAVED, [],
+                        anticipate=True, seed=1)["plans"][0]["guard"]
+    assert every["by_activity"]["orders_grouped"] == 2
+    assert every["by_activity"]["cost"] <= guard["by_activity"]["cost"]
     # off: no such candidate, and a dearer day
     off = run_episode(household("lama-cost-first", horizon=2, by_activity=False), INTERLEAVED, [], anticipate=True, seed=1)
     assert "by_activity" not in off["plans"][0]["guard"] and "by_activity" not in off["plans"][0]["guard"]["gain"]
