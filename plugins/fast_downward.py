@@ -8,7 +8,9 @@ binary runs on its ``output.sas`` with the configuration's search options (an al
 FD's ``aliases.py`` has them; a portfolio goes through FD's driver on that ``output.sas``).
 Within a process, later calls on a domain mostly skip the translator: their problem is
 written into a translation kept from an earlier call (:mod:`aa_plugins.fast_downward_sas`,
-option ``reuse``), when that translation provably serves it.
+option ``reuse``), when that translation provably serves it. ``aa plan`` starts the
+translation of its files before it imports the framework, and the plugin takes it when it is
+asked for exactly those texts (``take_ahead``, a head start).
 Each part gets the CPU limit FD's driver would give it, and the time limit is enforced
 from outside too: a translation or search still running at the limit plus :data:`GRACE`
 is killed with its whole process group. Anytime configurations write ``sas_plan.1``,
@@ -48,7 +50,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 from aa_framework import BadInput, PlanningProblem, PlanResult, PlanStatus, hookimpl
 from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine
 
-from .fast_downward_worker import POOL, Translation, WorkerGone, translate
+from .fast_downward_worker import POOL, Translation, WorkerGone, take_ahead, translate
 
 ENGINE = "fast-downward"
 GRACE = 1.5  # seconds past the limit before the process group is killed
@@ -475,6 +477,9 @@ class FastDownward:
         (``reuse``), else from FD's translator in a warm worker."""
         o = self.options
         args = ["domain.pddl", "problem.pddl", "--sas-file", "output.sas", *o.translate_options]
+        ahead = take_ahead(problem.domain, problem.problem, args, folder, deadline, memory)  # aa plan's head start
+        if ahead is not None:
+            return ahead
         if not reuse:
             return translate(folder, args, deadline, cpu_limit=cpu_limit, memory_limit=memory)
         from .fast_downward_sas import KEEP_OPTION, KEPT

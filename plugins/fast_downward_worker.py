@@ -17,7 +17,10 @@ leaking between problems, and a job that overruns is killed without losing the w
 worker. The worker ends when its stdin closes.
 
 **The caller's side** (:data:`POOL`, :func:`translate`) keeps idle workers per process and
-enforces the deadline from outside. Module-level imports are the standard library's only:
+enforces the deadline from outside. **A head start** (:func:`translate_ahead`,
+:func:`take_ahead`): ``aa plan`` sends its two files to a worker before it imports the
+framework, and the plugin collects that translation when it would translate exactly those
+texts with exactly those arguments; one nobody collects is killed at exit. Module-level imports are the standard library's only:
 the worker must start fast.
 """
 
@@ -293,7 +296,7 @@ class TranslatorPool:
         """Start a worker now (if none is idle), so it is ready by the first call."""
         with self._lock:
             self._mine()
-            if not self._idle:
+            if not self._idle and not _AHEAD:  # a worker translating ahead comes back when taken
                 self._idle.append(_Worker())
 
     def take(self) -> _Worker:
@@ -329,19 +332,26 @@ class Translation:
     reused: bool = False  # written from a kept translation (plugins/fast_downward_sas.py), not translated
 
 
-def translate(folder: Path, args: list[str], deadline: float, cpu_limit: int | None = None,
-              memory_limit: int | None = None) -> Translation:
-    """Run FD's translator on ``args`` in ``folder`` in a warm worker; its process group is
-    killed when ``deadline`` (monotonic) passes."""
-    start = time.monotonic()
-    log = folder / "translate.log"
+def _send(folder: Path, args: list[str], cpu_limit: int | None, memory_limit: int | None) -> _Worker:
+    """A worker with the job of translating ``args`` in ``folder`` in its pipe (a worker still
+    starting reads it when ready)."""
     worker = POOL.take()
+    try:
+        worker.send({"cwd": str(folder), "args": args, "cpu": cpu_limit, "memory": memory_limit,
+                     "log": str(folder / "translate.log")})
+    except BaseException:
+        worker.close()
+        raise
+    return worker
+
+
+def _wait(worker: _Worker, folder: Path, deadline: float, start: float) -> Translation:
+    """The job sent to ``worker`` (:func:`_send`), seen to its end; its process group is
+    killed when ``deadline`` (monotonic) passes."""
     pid = pgid = None
     rc: int | None = None
     cpu = None
     try:
-        # The job goes into the pipe at once: a worker still starting reads it when ready.
-        worker.send({"cwd": str(folder), "args": args, "cpu": cpu_limit, "memory": memory_limit, "log": str(log)})
         if worker.start(deadline):
             msg = worker.read(deadline + 5.0)
             if msg is None or "pid" not in msg:
@@ -374,9 +384,105 @@ def translate(folder: Path, args: list[str], deadline: float, cpu_limit: int | N
             POOL.give(worker)
         else:
             worker.close()
+    log = folder / "translate.log"
     text = log.read_text(errors="replace") if log.is_file() else ""
     return Translation(rc, text, time.monotonic() - start, cpu, pgid)
 
+
+def translate(folder: Path, args: list[str], deadline: float, cpu_limit: int | None = None,
+              memory_limit: int | None = None) -> Translation:
+    """Run FD's translator on ``args`` in ``folder`` in a warm worker; its process group is
+    killed when ``deadline`` (monotonic) passes."""
+    start = time.monotonic()
+    return _wait(_send(folder, args, cpu_limit, memory_limit), folder, deadline, start)
+
+
+# ----------------------------------------------------------------------------- a head start
+
+# ``aa plan`` starts the translation of its two files before it imports the framework (about
+# 0.2 s of imports, in which FD's translator runs on the other core); the plugin takes it
+# when it is asked to translate exactly those texts with exactly those arguments, and any
+# translation not taken is killed at exit.
+
+
+@dataclass
+class _Ahead:
+    worker: _Worker
+    folder: Path
+    start: float
+    deadline: float
+
+
+_AHEAD: dict[tuple, _Ahead] = {}
+
+
+def translate_ahead(domain: str, problem: str, args: list[str], time_limit: float, grace: float,
+                    cpu_limit: int | None = None) -> None:
+    """Start FD's translator now on ``domain`` and ``problem`` (PDDL texts, written as
+    ``domain.pddl`` and ``problem.pddl`` in a folder of its own) with ``args``, within
+    ``time_limit`` + ``grace`` seconds from now, for :func:`take_ahead` to collect."""
+    start = time.monotonic()
+    folder = Path(tempfile.mkdtemp(prefix="aa-fd-ahead-"))
+    (folder / "domain.pddl").write_text(domain)
+    (folder / "problem.pddl").write_text(problem)
+    try:
+        worker = _send(folder, args, cpu_limit, None)
+    except WorkerGone:
+        _remove(folder)
+        return
+    _AHEAD[(domain, problem, tuple(args))] = _Ahead(worker, folder, start, start + time_limit + grace)
+
+
+def take_ahead(domain: str, problem: str, args: list[str], into: Path, deadline: float,
+               memory_limit: int | None = None) -> Translation | None:
+    """The translation started by :func:`translate_ahead` for these texts and arguments, seen
+    to its end (by ``deadline`` at the latest) with ``output.sas`` copied into ``into``; None
+    when there is none (or its worker is gone: translate as usual)."""
+    ahead = _AHEAD.pop((domain, problem, tuple(args)), None) if memory_limit is None else None
+    if ahead is None:
+        return None
+    try:
+        tr = _wait(ahead.worker, ahead.folder, min(deadline, ahead.deadline), ahead.start)
+        if tr.returncode == 0:
+            (into / "output.sas").write_bytes((ahead.folder / "output.sas").read_bytes())
+        tr.log = "[aa] translated while aa plan started (a head start)\n" + tr.log
+        return tr
+    except (WorkerGone, OSError):
+        return None
+    finally:
+        _remove(ahead.folder)
+
+
+def _remove(folder: Path) -> None:
+    import shutil
+
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+def _drop_ahead() -> list[int]:
+    """Kill the translations started ahead that nobody took (bad input, another planner path);
+    the process groups killed."""
+    killed = []
+    while _AHEAD:
+        _, ahead = _AHEAD.popitem()
+        try:
+            if ahead.worker.start(time.monotonic() + 2.0):
+                msg = ahead.worker.read(time.monotonic() + 2.0)
+                if msg and "pid" in msg:
+                    try:
+                        os.killpg(msg["pid"], signal.SIGKILL)
+                        killed.append(msg["pid"])
+                    except (ProcessLookupError, PermissionError):
+                        pass
+                    ahead.worker.read(time.monotonic() + 2.0)  # the worker has reaped it
+        except (WorkerGone, OSError, ValueError):
+            pass
+        ahead.worker.close()
+        _remove(ahead.folder)
+    return killed
+
+
+atexit.register(_drop_ahead)
 
 
 if __name__ == "__main__":

@@ -271,6 +271,43 @@ def test_a_translation_that_overruns_is_killed_from_outside_and_the_worker_survi
     assert easy.solved
 
 
+def test_aa_plans_head_start_is_taken_for_the_same_texts_and_plans_the_same():
+    """``aa plan`` starts FD's translator on its files before it imports the framework; the
+    plugin takes that translation for exactly those texts and arguments, with the same plan."""
+    from aa_plugins import fast_downward_worker as worker
+
+    problem = planning.load_problem(PDDL / "kitchen-domain.pddl", PDDL / "kitchen-easy.pddl")
+    args = ["domain.pddl", "problem.pddl", "--sas-file", "output.sas"]
+    plain = fd(config="lama-first").solve(problem, 10)
+    worker.translate_ahead(problem.domain, problem.problem, args, 10, grace=1.5, cpu_limit=10)
+    (ahead,) = worker._AHEAD.values()
+    planner = fd(config="lama-first")
+    result = planner.solve(problem, 10)
+    assert planner.last_run.log.startswith("[aa] translated while aa plan started")
+    assert not worker._AHEAD and not ahead.folder.exists()
+    assert result.solved and (result.cost, result.steps) == (plain.cost, plain.steps)
+    again = fd(config="lama-first")
+    assert again.solve(problem, 10).solved and "head start" not in again.last_run.log  # taken once
+
+
+def test_a_head_start_nobody_takes_is_killed_at_exit(tmp_path):
+    """A translation started ahead for other texts is not used (the plugin translates its
+    own), and the exit handler kills it with its whole process group."""
+    from aa_plugins import fast_downward_worker as worker
+    from test_planners import group_alive
+
+    wide = wide_problem(tmp_path)  # its grounding takes minutes
+    worker.translate_ahead(wide.domain, wide.problem, ["domain.pddl", "problem.pddl", "--sas-file", "output.sas"], 600,
+                           grace=1.5)
+    (ahead,) = worker._AHEAD.values()
+    planner = fd(config="lama-first")
+    assert planner.solve(planning.load_problem(PDDL / "kitchen-domain.pddl", PDDL / "kitchen-easy.pddl"), 10).solved
+    assert "head start" not in planner.last_run.log and len(worker._AHEAD) == 1
+    killed = worker._drop_ahead()
+    assert len(killed) == 1 and group_alive(killed[0]) == []
+    assert not worker._AHEAD and not ahead.folder.exists()
+
+
 def test_fast_downwards_driver_takes_over_when_no_worker_starts(monkeypatch):
     from aa_plugins import fast_downward_worker
 

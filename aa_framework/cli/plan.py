@@ -19,6 +19,23 @@ def _seconds(ctx: click.Context, param: click.Parameter, value: float) -> float:
     return value
 
 
+def _head_start(domain: Path, problem: Path, time_limit: float) -> None:
+    """Start Fast Downward's translator on the two files now, before the framework is imported
+    (about 0.2 s, in which the translator runs on another core): the fast-downward plugin
+    takes this translation when it is asked for exactly these texts, and any not taken is
+    killed at exit. Unreadable files: no head start (the error comes from reading them)."""
+    try:
+        texts = domain.read_text(encoding="utf-8"), problem.read_text(encoding="utf-8")
+    except (OSError, UnicodeError):
+        return
+    try:  # the one place the framework names a built-in plugin's module: start-up is the point
+        from aa_plugins.fast_downward_worker import translate_ahead
+    except ImportError:
+        return
+    translate_ahead(*texts, ["domain.pddl", "problem.pddl", "--sas-file", "output.sas"], time_limit, grace=1.5,
+                    cpu_limit=max(1, math.ceil(time_limit)))
+
+
 @click.command("plan")
 @click.argument("domain", type=click.Path(dir_okay=False, path_type=Path))
 @click.argument("problem", type=click.Path(dir_okay=False, path_type=Path))
@@ -44,6 +61,8 @@ def command(domain: Path, problem: Path, planner: str, config: str | None, time_
 
     Exit status 0 when a plan was found, 1 when the planner found none (unsolvable,
     timeout, engine error), 2 for bad input (missing or malformed files)."""
+    if planner == "fast-downward":
+        _head_start(domain, problem, time_limit)
     import warnings
 
     from ..planning import IllTypedFacts, plan_files
