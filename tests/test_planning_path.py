@@ -290,6 +290,21 @@ def test_aa_plans_head_start_is_taken_for_the_same_texts_and_plans_the_same():
     assert again.solve(problem, 10).solved and "head start" not in again.last_run.log  # taken once
 
 
+def test_aa_plans_head_start_asks_for_what_the_plugin_translates():
+    """What ``aa plan`` starts ahead (its files' texts, FD's own options, the time limit) is
+    what the plugin's first translation asks for: a change on either side that parts them
+    would silently lose the head start."""
+    from aa_framework.cli import plan as plan_command
+    from aa_plugins import fast_downward_worker as worker
+
+    plan_command._head_start(PDDL / "kitchen-domain.pddl", PDDL / "kitchen-hard.pddl", 10.0)
+    assert len(worker._AHEAD) == 1
+    planner = fd(config="lama-first")
+    result = planner.solve(planning.load_problem(PDDL / "kitchen-domain.pddl", PDDL / "kitchen-hard.pddl"), 10.0)
+    assert result.solved and planner.last_run.log.startswith("[aa] translated while aa plan started")
+    assert not worker._AHEAD
+
+
 def test_a_head_start_nobody_takes_is_killed_at_exit(tmp_path):
     """A translation started ahead for other texts is not used (the plugin translates its
     own), and the exit handler kills it with its whole process group."""
