@@ -422,13 +422,15 @@ def translate_ahead(domain: str, problem: str, args: list[str], time_limit: floa
     ``domain.pddl`` and ``problem.pddl`` in a folder of its own) with ``args``, within
     ``time_limit`` + ``grace`` seconds from now, for :func:`take_ahead` to collect."""
     start = time.monotonic()
-    folder = Path(tempfile.mkdtemp(prefix="aa-fd-ahead-"))
-    (folder / "domain.pddl").write_text(domain)
-    (folder / "problem.pddl").write_text(problem)
-    try:
+    folder = None
+    try:  # only a head start: whatever fails here (no fork, no disk), the call translates as usual
+        folder = Path(tempfile.mkdtemp(prefix="aa-fd-ahead-"))
+        (folder / "domain.pddl").write_text(domain)
+        (folder / "problem.pddl").write_text(problem)
         worker = _send(folder, args, cpu_limit, None)
-    except WorkerGone:
-        _remove(folder)
+    except Exception:
+        if folder is not None:
+            _remove(folder)
         return
     _AHEAD[(domain, problem, tuple(args))] = _Ahead(worker, folder, start, start + time_limit + grace)
 

@@ -25,7 +25,7 @@ def _head_start(domain: Path, problem: Path, time_limit: float) -> None:
     takes this translation when it is asked for exactly these texts, and any not taken is
     killed at exit. Unreadable files: no head start (the error comes from reading them)."""
     try:
-        texts = domain.read_text(encoding="utf-8"), problem.read_text(encoding="utf-8")
+        texts = domain.read_bytes().decode("utf-8"), problem.read_bytes().decode("utf-8")  # as the framework reads them
     except (OSError, UnicodeError):
         return
     try:  # the one place the framework names a built-in plugin's module: start-up is the point
