@@ -1,7 +1,10 @@
 """Upper bounds of the numbers a config or a command may hold (checked before a run starts).
 
-A module of constants only, so that a command that checks one (``aa plan --time-limit``)
-does not import the config's pydantic models."""
+A module of constants (and the whole-seconds rounding engines apply to a time limit) only,
+so that a command that checks one (``aa plan --time-limit``) does not import the config's
+pydantic models."""
+
+import math
 
 MAX_TIME_LIMIT = 86_400.0  # seconds per planner call: a day
 MAX_HORIZON = 100  # anticipated tasks (the paper: up to 6)
@@ -12,3 +15,8 @@ MAX_WORKERS = 1_024
 MAX_REPETITIONS = 100_000
 MAX_TRIALS = 100_000  # repetitions x sweep cells
 MAX_UTILITY = 1e9  # soft-goal utility; planners add these up in integers
+
+
+def limit_seconds(time_limit: float) -> int:
+    """A whole number of seconds for engines that take one (at least 1)."""
+    return max(1, math.ceil(time_limit))

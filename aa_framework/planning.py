@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from .errors import BadInput
+from .limits import limit_seconds  # noqa: F401  (engines' whole seconds; planners import it from here)
 from .model import PlanningProblem, PlanResult, PlanStatus, PlanStep, SoftGoal, atom, atom_terms
 from .pddl import CheckedPair, check_pair, parse_sexpr, read_text, unparse
 from .simulation import StepError, World, replay
@@ -657,8 +658,3 @@ def package_folder(name: str) -> Path:
     if spec is None or not spec.submodule_search_locations:
         raise FileNotFoundError(f"package {name} is not installed")
     return Path(list(spec.submodule_search_locations)[0])
-
-
-def limit_seconds(time_limit: float) -> int:
-    """A whole number of seconds for engines that take one (at least 1)."""
-    return max(1, math.ceil(time_limit))

@@ -50,10 +50,9 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 from aa_framework import BadInput, PlanningProblem, PlanResult, PlanStatus, hookimpl
 from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine
 
-from .fast_downward_worker import POOL, Translation, WorkerGone, take_ahead, translate
+from .fast_downward_worker import GRACE, POOL, TRANSLATE_ARGS, Translation, WorkerGone, take_ahead, translate
 
 ENGINE = "fast-downward"
-GRACE = 1.5  # seconds past the limit before the process group is killed
 
 # One-shot configurations of this plugin, by name, beside FD's aliases. ``lama-cost-first`` is
 # LAMA 2011's first cost-sensitive iteration run on its own: lazy weighted A* (w = 5) on the FF
@@ -476,7 +475,7 @@ class FastDownward:
         """``output.sas`` in ``folder``: from a kept translation when one serves the problem
         (``reuse``), else from FD's translator in a warm worker."""
         o = self.options
-        args = ["domain.pddl", "problem.pddl", "--sas-file", "output.sas", *o.translate_options]
+        args = [*TRANSLATE_ARGS, *o.translate_options]
         ahead = take_ahead(problem.domain, problem.problem, args, folder, deadline, memory)  # aa plan's head start
         if ahead is not None:
             return ahead

@@ -43,6 +43,8 @@ from pathlib import Path
 from typing import Callable, NoReturn
 
 TRANSLATE_OUT_OF_MEMORY, TRANSLATE_OUT_OF_TIME = 20, 21
+GRACE = 1.5  # seconds past the limit before a translation (or search) and its process group are killed
+TRANSLATE_ARGS = ["domain.pddl", "problem.pddl", "--sas-file", "output.sas"]  # FD's own, as its driver runs it
 TRANSLATE_CRITICAL_ERROR, TRANSLATE_INPUT_ERROR = 30, 31
 
 
@@ -416,23 +418,25 @@ class _Ahead:
 _AHEAD: dict[tuple, _Ahead] = {}
 
 
-def translate_ahead(domain: str, problem: str, args: list[str], time_limit: float, grace: float,
-                    cpu_limit: int | None = None) -> None:
+def translate_ahead(domain: str, problem: str, time_limit: float) -> None:
     """Start FD's translator now on ``domain`` and ``problem`` (PDDL texts, written as
-    ``domain.pddl`` and ``problem.pddl`` in a folder of its own) with ``args``, within
-    ``time_limit`` + ``grace`` seconds from now, for :func:`take_ahead` to collect."""
+    ``domain.pddl`` and ``problem.pddl`` in a folder of its own) with FD's own options
+    (:data:`TRANSLATE_ARGS`), the CPU limit FD's driver would set for ``time_limit`` and a
+    deadline of ``time_limit`` + :data:`GRACE` from now, for :func:`take_ahead` to collect."""
+    from aa_framework.limits import limit_seconds
+
     start = time.monotonic()
     folder = None
     try:  # only a head start: whatever fails here (no fork, no disk), the call translates as usual
         folder = Path(tempfile.mkdtemp(prefix="aa-fd-ahead-"))
         (folder / "domain.pddl").write_text(domain)
         (folder / "problem.pddl").write_text(problem)
-        worker = _send(folder, args, cpu_limit, None)
+        worker = _send(folder, TRANSLATE_ARGS, limit_seconds(time_limit), None)
     except Exception:
         if folder is not None:
             _remove(folder)
         return
-    _AHEAD[(domain, problem, tuple(args))] = _Ahead(worker, folder, start, start + time_limit + grace)
+    _AHEAD[(domain, problem, tuple(TRANSLATE_ARGS))] = _Ahead(worker, folder, start, start + time_limit + GRACE)
 
 
 def take_ahead(domain: str, problem: str, args: list[str], into: Path, deadline: float,
@@ -471,12 +475,10 @@ def _drop_ahead() -> list[int]:
             if ahead.worker.start(time.monotonic() + 2.0):
                 msg = ahead.worker.read(time.monotonic() + 2.0)
                 if msg and "pid" in msg:
-                    try:
-                        os.killpg(msg["pid"], signal.SIGKILL)
-                        killed.append(msg["pid"])
-                    except (ProcessLookupError, PermissionError):
-                        pass
-                    ahead.worker.read(time.monotonic() + 2.0)  # the worker has reaped it
+                    from aa_framework.planning import kill_group  # loaded already: aa plan imported it
+
+                    kill_group(msg["pid"])
+                    killed.append(msg["pid"])
         except (WorkerGone, OSError, ValueError):
             pass
         ahead.worker.close()

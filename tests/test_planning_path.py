@@ -277,9 +277,8 @@ def test_aa_plans_head_start_is_taken_for_the_same_texts_and_plans_the_same():
     from aa_plugins import fast_downward_worker as worker
 
     problem = planning.load_problem(PDDL / "kitchen-domain.pddl", PDDL / "kitchen-easy.pddl")
-    args = ["domain.pddl", "problem.pddl", "--sas-file", "output.sas"]
     plain = fd(config="lama-first").solve(problem, 10)
-    worker.translate_ahead(problem.domain, problem.problem, args, 10, grace=1.5, cpu_limit=10)
+    worker.translate_ahead(problem.domain, problem.problem, 10)
     (ahead,) = worker._AHEAD.values()
     planner = fd(config="lama-first")
     result = planner.solve(problem, 10)
@@ -312,8 +311,7 @@ def test_a_head_start_nobody_takes_is_killed_at_exit(tmp_path):
     from test_planners import group_alive
 
     wide = wide_problem(tmp_path)  # its grounding takes minutes
-    worker.translate_ahead(wide.domain, wide.problem, ["domain.pddl", "problem.pddl", "--sas-file", "output.sas"], 600,
-                           grace=1.5)
+    worker.translate_ahead(wide.domain, wide.problem, 600)
     (ahead,) = worker._AHEAD.values()
     planner = fd(config="lama-first")
     assert planner.solve(planning.load_problem(PDDL / "kitchen-domain.pddl", PDDL / "kitchen-easy.pddl"), 10).solved

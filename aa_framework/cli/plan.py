@@ -32,8 +32,7 @@ def _head_start(domain: Path, problem: Path, time_limit: float) -> None:
         from aa_plugins.fast_downward_worker import translate_ahead
     except ImportError:
         return
-    translate_ahead(*texts, ["domain.pddl", "problem.pddl", "--sas-file", "output.sas"], time_limit, grace=1.5,
-                    cpu_limit=max(1, math.ceil(time_limit)))
+    translate_ahead(*texts, time_limit)
 
 
 @click.command("plan")
