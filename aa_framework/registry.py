@@ -4,14 +4,22 @@ Built-in plugins are entry points of this distribution, exactly as a third-party
 package's would be. ``AA_FRAMEWORK_PLUGINS=a,b`` loads only the named entry points
 (``AA_FRAMEWORK_PLUGINS=`` loads none). A plugin that fails to import is kept as a
 :class:`Broken` record that names it and its distribution; the others keep working.
+
+The entry points are read from the installed distributions' ``entry_points.txt`` files
+directly (:func:`entry_points`), where :mod:`importlib.metadata` finds them: importing and
+scanning with it cost a small ``aa plan`` about 50 ms of 0.30 s (docs/performance.md). The
+same scan tells pydantic when no pydantic plugin is installed, so that it does not make
+its own (``PYDANTIC_DISABLE_PLUGINS``, set only then and only when unset).
 """
 
 from __future__ import annotations
 
 import difflib
+import importlib
 import os
+import re
+import sys
 from dataclasses import dataclass, field
-from importlib import metadata
 from typing import Any
 
 import pluggy
@@ -23,6 +31,107 @@ from .errors import PluginError
 GROUP = "aa_framework"
 KINDS = ("anticipator", "planner", "executor", "domain", "runner")
 _HOOKS = {kind: f"register_{kind}s" for kind in KINDS}
+
+
+@dataclass(frozen=True)
+class EntryPoint:
+    """One entry point of a distribution: ``name = module[:attribute]``."""
+
+    name: str
+    value: str
+    group: str
+    dist_name: str
+    dist_version: str
+
+    def load(self) -> Any:
+        module, _, attr = self.value.partition(":")
+        obj = importlib.import_module(module.strip())
+        for part in filter(None, attr.strip().split(".")):
+            obj = getattr(obj, part)
+        return obj
+
+
+def _header(folder: str, field_name: str) -> str | None:
+    """A field of a distribution's METADATA (or PKG-INFO) file: its headers come first."""
+    for meta in ("METADATA", "PKG-INFO"):
+        try:
+            with open(os.path.join(folder, meta), encoding="utf-8", errors="replace") as f:
+                for line in f:
+                    if not line.strip():
+                        break
+                    key, sep, value = line.partition(":")
+                    if sep and key.strip().lower() == field_name:
+                        return value.strip()
+        except OSError:
+            continue
+    return None
+
+
+def entry_points(group: str | None = None, path: list[str] | None = None) -> list[EntryPoint]:
+    """The entry points (of ``group``, or all) in the distributions on ``path`` (default
+    ``sys.path``), as :func:`importlib.metadata.entry_points` finds them: the
+    ``*.dist-info`` and ``*.egg-info`` folders of every path entry, the first distribution
+    of a name winning. A path with a file on it (a zip archive) is left to importlib.metadata."""
+    found = _all_entry_points(list(sys.path if path is None else path))
+    return [ep for ep in found if group is None or ep.group == group]
+
+
+def _all_entry_points(path: list[str]) -> list[EntryPoint]:
+    if any(entry and os.path.isfile(entry) for entry in path):
+        from importlib import metadata
+
+        out, seen = [], set()
+        for dist in metadata.distributions(path=path):
+            key = re.sub(r"[-_.]+", "_", dist.name or "").lower()
+            if key in seen:
+                continue
+            seen.add(key)
+            out.extend(EntryPoint(ep.name, ep.value, ep.group, dist.name or "unknown", dist.version or "unknown")
+                       for ep in dist.entry_points)
+        return out
+    out: list[EntryPoint] = []
+    seen: set[str] = set()
+    for entry in path:
+        try:
+            names = os.listdir(entry or ".")
+        except OSError:
+            continue
+        for name in names:
+            if not name.lower().endswith((".dist-info", ".egg-info")):
+                continue
+            stem = name.rpartition(".")[0]  # as importlib.metadata names it: up to the first "-"
+            key = re.sub(r"[-_.]+", "_", stem.partition("-")[0]).lower()
+            if key in seen:
+                continue
+            seen.add(key)
+            folder = os.path.join(entry or ".", name)
+            try:
+                with open(os.path.join(folder, "entry_points.txt"), encoding="utf-8") as f:
+                    found = _sections(f.read())
+            except OSError:
+                continue
+            if not found:
+                continue
+            dist = _header(folder, "name") or stem.partition("-")[0]
+            version = _header(folder, "version") or "unknown"
+            out.extend(EntryPoint(n, v, g, dist, version) for g, n, v in found)
+    return out
+
+
+def _sections(text: str) -> list[tuple[str, str, str]]:
+    """(group, name, value) of each ``name = value`` line of an entry_points.txt file."""
+    out, group = [], None
+    for raw in text.splitlines():
+        line = raw.strip()
+        if not line or line[0] in "#;":
+            continue
+        if line.startswith("[") and line.endswith("]"):
+            group = line[1:-1].strip()
+            continue
+        name, sep, value = line.partition("=")
+        if sep and group is not None:
+            out.append((group, name.strip(), value.strip()))
+    return out
 
 
 @dataclass(frozen=True)
@@ -145,11 +254,16 @@ def load(extra_modules: list[Any] | None = None) -> Registry:
     pinned = _pinned()
     sources: dict[str, tuple[str, str, str]] = {}  # pluggy name -> (plugin, dist, version)
 
-    for ep in sorted(metadata.entry_points(group=GROUP), key=lambda e: e.name):
+    found = entry_points()
+    if not any(ep.group == "pydantic" for ep in found):
+        # pydantic looks for its own plugins (entry points of the group "pydantic") with
+        # importlib.metadata the first time it validates: 30-50 ms of a small `aa plan`,
+        # to find what this scan has just found, none
+        os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+    for ep in sorted((ep for ep in found if ep.group == GROUP), key=lambda e: e.name):
         if pinned is not None and ep.name not in pinned:
             continue
-        dist = ep.dist.name if ep.dist else "unknown"
-        version = ep.dist.version if ep.dist else "unknown"
+        dist, version = ep.dist_name, ep.dist_version
         try:
             module = ep.load()
         except Exception as exc:  # a broken plugin must not take the others down

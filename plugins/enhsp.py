@@ -18,7 +18,6 @@ import functools
 import shutil
 import tempfile
 import time
-from importlib import metadata
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -69,6 +68,8 @@ class Enhsp:
 
     def versions(self) -> dict:
         """What it runs on (recorded in the results folder's run.json and summary)."""
+        from importlib import metadata  # not at import: `aa plan` never asks
+
         return {"engines": {n: metadata.version(n) for n in ("unified-planning", "up-enhsp")}}
 
     @property

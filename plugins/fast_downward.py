@@ -42,7 +42,6 @@ import sys
 import tempfile
 import time
 import warnings
-from importlib import metadata
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -278,6 +277,8 @@ class FastDownward:
 
     def versions(self) -> dict:
         """What it runs on (recorded in the results folder's run.json and summary)."""
+        from importlib import metadata  # not at import: `aa plan` never asks
+
         return {"engines": {n: metadata.version(n) for n in ("unified-planning", "up-fast-downward")}}
 
     @property
