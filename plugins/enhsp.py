@@ -44,7 +44,7 @@ class Enhsp:
                 "conditional effects": True, "action costs": True, "soft goals": True, "numeric fluents": True}
 
     class Options(BaseModel):
-        model_config = ConfigDict(extra="forbid")
+        model_config = ConfigDict(extra="forbid", defer_build=True)
 
         config: str | None = Field(
             None, description="An ENHSP -planner preset, e.g. sat-hmrp, sat-hadd, opt-hrmax, opt-blind."

@@ -188,7 +188,7 @@ class FastDownward:
                 "conditional effects": True, "action costs": True, "soft goals": True, "numeric fluents": False}
 
     class Options(BaseModel):
-        model_config = ConfigDict(extra="forbid")
+        model_config = ConfigDict(extra="forbid", defer_build=True)
 
         config: str | None = Field(
             None, description=f"An FD alias or portfolio (`fast-downward.py --show-aliases`), one of this plugin's "

@@ -40,7 +40,7 @@ class LocalRunner:
     """Trials in parallel on local processes (`workers`)."""
 
     class Options(BaseModel):
-        model_config = ConfigDict(extra="forbid")
+        model_config = ConfigDict(extra="forbid", defer_build=True)
         workers: int = Field(1, ge=1, description="Trials run at once (processes).")
         start_method: Literal["forkserver", "spawn", "fork"] | None = Field(
             None, description="How worker processes start (default: forkserver, else spawn)."

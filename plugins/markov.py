@@ -104,7 +104,7 @@ class Markov:
     """Sample the first-order chain counted over generated routines."""
 
     class Options(BaseModel):
-        model_config = ConfigDict(extra="forbid")
+        model_config = ConfigDict(extra="forbid", defer_build=True)
 
         routines: int = Field(100, ge=1, description="Days sampled to count transitions (the paper: 100).")
         activities: int | None = Field(3, ge=1, description="Activities per sampled day (None: all).")

@@ -28,7 +28,7 @@ class RayRunner:
     """Trials on a Ray cluster (extra: ray)."""
 
     class Options(BaseModel):
-        model_config = ConfigDict(extra="forbid")
+        model_config = ConfigDict(extra="forbid", defer_build=True)
         address: str | None = Field(
             None, description="'auto', 'HOST:6379' or 'ray://HOST:10001'; None starts a private Ray here."
         )

@@ -27,7 +27,7 @@ class Simulator:
     """Applies each step to the PDDL state, checking preconditions; optional seeded noise."""
 
     class Options(BaseModel):
-        model_config = ConfigDict(extra="forbid")
+        model_config = ConfigDict(extra="forbid", defer_build=True)
         failure_probability: float = Field(0.0, ge=0, le=1, description="Chance that a step fails.")
         misplace: float = Field(
             0.0, ge=0, le=1, description="Chance, per step, that an object the step uses is somewhere else."

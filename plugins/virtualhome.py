@@ -305,7 +305,7 @@ class VirtualHome:
     """Runs plans as VirtualHome programs on its evolving-graph simulator (extra: virtualhome)."""
 
     class Options(BaseModel):
-        model_config = ConfigDict(extra="forbid")
+        model_config = ConfigDict(extra="forbid", defer_build=True)
         mapping: str = Field("virtualhome.yaml", description="The mapping file, relative to the domain folder.")
         graph: str | None = Field(None, description="Override the mapping's graph: a scene name or a graph JSON.")
 

@@ -354,7 +354,9 @@ def test_an_anytime_search_is_stopped_at_its_limit_with_its_plans():
     planner = fd(config="seq-sat-lama-2011")
     problem = planning.load_problem(PDDL / "kitchen-domain.pddl", PDDL / "kitchen-hard.pddl")
     result = planner.solve(problem, 2)
-    assert result.status == PlanStatus.SOLVED and planner.last_run.killed
+    # stopped from outside at the limit, or by FD itself at the same CPU limit (its exit
+    # code 23, search out of time) when its CPU time reaches 2 s first: a race either may win
+    assert result.status == PlanStatus.SOLVED and (planner.last_run.killed or planner.last_run.returncode == 23)
     assert len(planner.last_run.arrivals) >= 2 and all(n.startswith("sas_plan.") for n in planner.last_run.arrivals)
     assert result.planning_time >= 2
     v = planning.validate(problem, [PlanStep(action=s.action, args=s.args) for s in result.steps])

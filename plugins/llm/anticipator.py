@@ -33,7 +33,7 @@ class LLM:
     """Anticipate with a language model. See the package docstring and docs/anticipators.md."""
 
     class Options(BaseModel):
-        model_config = ConfigDict(extra="forbid")
+        model_config = ConfigDict(extra="forbid", defer_build=True)
 
         model: str = Field("local/gemma3", description="A litellm model string.")
         api_base: str | None = Field(None, description="Server URL, e.g. http://localhost:8000/v1.")

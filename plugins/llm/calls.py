@@ -26,7 +26,7 @@ import time
 import typing
 from typing import Any, Callable
 
-from pydantic import BaseModel
+from pydantic import BaseModel, ConfigDict
 
 from aa_framework import AnticipationFailed
 from aa_framework.results import scrub_text
@@ -59,6 +59,8 @@ class Transient(Exception):
 
 class Call(BaseModel):
     """What one model call returned (from the server or the cache)."""
+
+    model_config = ConfigDict(defer_build=True)  # built on first use, not when the plugin loads
 
     text: str
     prompt_tokens: int = 0

@@ -7,7 +7,7 @@ import json
 import re
 from typing import Any
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field
 
 from aa_framework import AnticipationRequest, TaskLibrary
 
@@ -91,6 +91,8 @@ def allowed_next(library: TaskLibrary, done: list[str], include_extra: bool = Fa
 
 
 class Matched(BaseModel):
+    model_config = ConfigDict(defer_build=True)  # built on first use, not when the plugin loads
+
     tasks: list[str] = Field(default_factory=list)
     hallucinated: list[str] = Field(default_factory=list)
     repeats: int = 0
