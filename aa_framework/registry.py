@@ -6,10 +6,10 @@ package's would be. ``AA_FRAMEWORK_PLUGINS=a,b`` loads only the named entry poin
 :class:`Broken` record that names it and its distribution; the others keep working.
 
 The entry points are read from the installed distributions' ``entry_points.txt`` files
-directly (:func:`entry_points`), where :mod:`importlib.metadata` finds them: importing and
-scanning with it cost a small ``aa plan`` about 50 ms of 0.30 s (docs/performance.md). The
-same scan tells pydantic when no pydantic plugin is installed, so that it does not make
-its own (``PYDANTIC_DISABLE_PLUGINS``, set only then and only when unset).
+directly (:func:`entry_points`), where :mod:`importlib.metadata` finds them, and the same
+scan tells pydantic when no pydantic plugin is installed, so that it does not scan for them
+itself (``PYDANTIC_DISABLE_PLUGINS``, set only then and only when unset): together about
+20 ms of a small ``aa plan``'s 0.25-0.45 s (docs/performance.md).
 """
 
 from __future__ import annotations
@@ -256,9 +256,9 @@ def load(extra_modules: list[Any] | None = None) -> Registry:
 
     found = entry_points()
     if not any(ep.group == "pydantic" for ep in found):
-        # pydantic looks for its own plugins (entry points of the group "pydantic") with
-        # importlib.metadata the first time it validates: 30-50 ms of a small `aa plan`,
-        # to find what this scan has just found, none
+        # pydantic looks for its own plugins (entry points of the group "pydantic") in every
+        # installed distribution the first time it validates, to find what this scan has
+        # just found: none
         os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     for ep in sorted((ep for ep in found if ep.group == GROUP), key=lambda e: e.name):
         if pinned is not None and ep.name not in pinned:
