@@ -5,7 +5,6 @@ same entry points, distributions and versions, the first distribution of a name 
 from __future__ import annotations
 
 import os
-import re
 import subprocess
 import sys
 from importlib import metadata
@@ -15,16 +14,17 @@ from aa_framework.registry import entry_points
 
 
 def theirs(path: list[str] | None = None) -> list[tuple]:
-    """What importlib.metadata.entry_points() gives for ``path``: each distribution's entry
-    points, the first distribution of a (normalised) name only."""
-    out, seen = [], set()
-    for dist in metadata.distributions(**({"path": path} if path is not None else {})):
-        key = re.sub(r"[-_.]+", "_", dist.name).lower()
-        if key in seen:
-            continue
-        seen.add(key)
-        out.extend((ep.group, ep.name, ep.value, dist.name, dist.version) for ep in dist.entry_points)
-    return sorted(out)
+    """What importlib.metadata.entry_points(group=G) gives, for every group, with ``path``
+    as sys.path (its default)."""
+    saved = sys.path[:]
+    if path is not None:
+        sys.path[:] = path
+    try:
+        groups = {ep.group for dist in metadata.distributions() for ep in dist.entry_points}
+        return sorted((ep.group, ep.name, ep.value, ep.dist.name, ep.dist.version)
+                      for group in groups for ep in metadata.entry_points(group=group))
+    finally:
+        sys.path[:] = saved
 
 
 def mine(path: list[str] | None = None, group: str | None = None) -> list[tuple]:
