@@ -51,20 +51,29 @@ class EntryPoint:
         return obj
 
 
-def _header(folder: str, field_name: str) -> str | None:
-    """A field of a distribution's METADATA (or PKG-INFO) file: its headers come first."""
+def _headers(folder: str) -> dict[str, str]:
+    """The ``name`` and ``version`` of a distribution, read once from its METADATA (or
+    PKG-INFO) file, whose headers come first."""
     for meta in ("METADATA", "PKG-INFO"):
+        found: dict[str, str] = {}
         try:
             with open(os.path.join(folder, meta), encoding="utf-8", errors="replace") as f:
                 for line in f:
                     if not line.strip():
-                        break
+                        break  # the end of the headers
                     key, sep, value = line.partition(":")
-                    if sep and key.strip().lower() == field_name:
-                        return value.strip()
+                    key = key.strip().lower()
+                    if sep and key in ("name", "version"):
+                        found.setdefault(key, value.strip())
         except OSError:
             continue
-    return None
+        return found
+    return {}
+
+
+def _normalised(name: str) -> str:
+    """A distribution's name as importlib.metadata compares them."""
+    return re.sub(r"[-_.]+", "_", name).lower()
 
 
 def entry_points(group: str | None = None, path: list[str] | None = None) -> list[EntryPoint]:
@@ -82,7 +91,7 @@ def _all_entry_points(path: list[str]) -> list[EntryPoint]:
 
         out, seen = [], set()
         for dist in metadata.distributions(path=path):
-            key = re.sub(r"[-_.]+", "_", dist.name or "").lower()
+            key = _normalised(dist.name or "")
             if key in seen:
                 continue
             seen.add(key)
@@ -99,8 +108,8 @@ def _all_entry_points(path: list[str]) -> list[EntryPoint]:
         for name in names:
             if not name.lower().endswith((".dist-info", ".egg-info")):
                 continue
-            stem = name.rpartition(".")[0]  # as importlib.metadata names it: up to the first "-"
-            key = re.sub(r"[-_.]+", "_", stem.partition("-")[0]).lower()
+            stem_name = name.rpartition(".")[0].partition("-")[0]  # as importlib.metadata names it
+            key = _normalised(stem_name)
             if key in seen:
                 continue
             seen.add(key)
@@ -112,8 +121,8 @@ def _all_entry_points(path: list[str]) -> list[EntryPoint]:
                 continue
             if not found:
                 continue
-            dist = _header(folder, "name") or stem.partition("-")[0]
-            version = _header(folder, "version") or "unknown"
+            headers = _headers(folder)
+            dist, version = headers.get("name") or stem_name, headers.get("version") or "unknown"
             out.extend(EntryPoint(n, v, g, dist, version) for g, n, v in found)
     return out
 
