@@ -107,6 +107,48 @@ def test_candidates_that_share_a_start_evaluate_it_once_and_score_as_alone():
 @pytest.mark.slow
 @pytest.mark.local_llm
 @pytest.mark.skipif(not HAVE_LOCAL, reason="needs the [local] extra")
+def test_many_requests_are_scored_together_and_answer_as_alone(tmp_path, monkeypatch):
+    from aa_plugins.llm import local
+
+    llm = local_llm(tmp_path, cache=False)
+    reqs = [repeating(n) for n in (1, 3, 5, 8)] + [repeating(2, horizon=0)]
+    alone = [llm.anticipate(r) for r in reqs]
+    decodes = []
+    real = local.Scorer._decode
+    monkeypatch.setattr(local.Scorer, "_decode", lambda self, entries: decodes.append(len(entries)) or real(self, entries))
+    together = llm.anticipate_many(reqs)
+    assert [a.tasks for a in together] == [a.tasks for a in alone]
+    assert [a.tasks for a in together[:4]] == [ROUTINE[n:n + 3] for n in (1, 3, 5, 8)] and together[4].tasks == []
+    for a, b in zip(together, alone):
+        assert a.confidence == pytest.approx(b.confidence, abs=0.05)  # up to the batch's arithmetic
+        assert a.usage.get("calls") == b.usage.get("calls")
+    # three steps each: three rounds, each one llama_decode for the four requests (alone: one or two a step)
+    assert len(decodes) == 3
+
+
+@pytest.mark.slow
+@pytest.mark.local_llm
+@pytest.mark.skipif(not HAVE_LOCAL, reason="needs the [local] extra")
+def test_prompts_of_a_batch_that_share_a_start_evaluate_it_once():
+    from aa_plugins.llm import local
+
+    with local.LOCK:
+        sc = local.Scorer(local.load("smollm2"))  # empty slots
+        day = sc.tokenize("".join(LIB[t].name + "\n" for t in ROUTINE) * 3)
+        jobs = [(day + sc.tokenize(LIB[t].name + "\n"), [sc.tokenize("Water the plants"), sc.tokenize("Cut grass")])
+                for t in ROUTINE[:3]]
+        out = sc.score_many(jobs)
+    assert len(day) > 60
+    assert out[0][1] == len(jobs[0][0])  # the first prompt evaluated whole
+    assert all(new < 16 for _, new in out[1:])  # the others after it, from its cells
+    assert sc.evaluated < 2 * len(day)
+    for (scores, _), (prompt, cands) in zip(out, jobs):
+        assert [len(x) for x in scores] == [len(c) for c in cands]
+
+
+@pytest.mark.slow
+@pytest.mark.local_llm
+@pytest.mark.skipif(not HAVE_LOCAL, reason="needs the [local] extra")
 def test_scores_are_cached_and_replayed(tmp_path):
     first = local_llm(tmp_path).anticipate(repeating(2))
     again = local_llm(tmp_path).anticipate(repeating(2))

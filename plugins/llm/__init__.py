@@ -18,7 +18,8 @@ The whole story, one module per part:
 4. **Scoring** (``mode: score``, the default for ``local/`` models; :mod:`.scoring`): each
    candidate's name (``line_end``: and its newline) is scored by its log-likelihood as the
    continuation of a plain-text prompt, the best taken, ``horizon`` times (greedy, or ``beam``). In process the day's
-   evaluated prefix is kept and the candidates share it; over HTTP the completions
+   evaluated prefix is kept and the candidates share it, and ``anticipate_many`` scores its
+   requests' steps together, one llama.cpp batch a round; over HTTP the completions
    endpoint returns the prompt's own log-probabilities (``echo`` + ``logprobs``, as
    llama.cpp's server and vLLM serve it). ``Anticipation.confidence`` is, per position, the
    softmax over that step's candidates of their scores times ``sharpness`` (calibrated).

@@ -164,6 +164,8 @@ class LLM:
                 return exc
 
         self._setup()
+        if self.local and self.scoring:  # one llama.cpp context: the requests' steps scored together
+            return self._score_many(requests)
         if self.local:  # one llama.cpp context: in order, so each request reuses the last one's prefix
             return [one(r) for r in requests]
         from concurrent.futures import ThreadPoolExecutor  # here: every command loads the plugin
@@ -199,33 +201,93 @@ class LLM:
 
     def _score(self, request: AnticipationRequest, stats: generation.Stats) -> Anticipation:
         counts = {"steps": 0, "cached": 0, "prompt_tokens": 0}
-        tasks, confidence, scored = scoring.search(request, beam=self.options.beam, **self._how(request, counts))
+        result = scoring.search(request, beam=self.options.beam, **self._how(request, counts))
+        return self._scored(result, counts, time.perf_counter() - stats.started)
+
+    def _scored(self, result: scoring.Result, counts: dict, seconds: float) -> Anticipation:
+        tasks, confidence, scored = result
         usage = {"model": self.options.model, "mode": "score", "calls": counts["steps"],
                  "cached_calls": counts["cached"], "candidates": scored, "prompt_tokens": counts["prompt_tokens"],
-                 "completion_tokens": 0, "cost": None if not self.local else 0.0,
-                 "seconds": round(time.perf_counter() - stats.started, 4)}
+                 "completion_tokens": 0, "cost": None if not self.local else 0.0, "seconds": round(seconds, 4)}
         return Anticipation(tasks=tasks, confidence=[round(c, 6) for c in confidence], usage=usage)
+
+    def _score_many(self, requests: list[AnticipationRequest]) -> list[Anticipation | AnticipationFailed]:
+        """The local model's :meth:`anticipate_many`: the requests' searches in lockstep,
+        each round's steps scored in one batch (:meth:`.local.Scorer.score_many`). A
+        request's ``usage.seconds`` is its share of the rounds it took part in."""
+        answers: list[Any] = [None] * len(requests)
+        items, where, counts = [], [], []
+        for i, req in enumerate(requests):
+            if req.horizon == 0 or not [t for t in req.tasks.ids() if t not in set(req.observed)]:
+                answers[i] = Anticipation(tasks=[], confidence=[])
+                continue
+            c = {"steps": 0, "cached": 0, "prompt_tokens": 0, "seconds": 0.0}
+            items.append((req, self._how(req, c)))
+            where.append(i)
+            counts.append(c)
+
+        def backend(asked: list[tuple[int, scoring.Question]]) -> list[Any]:
+            started = time.perf_counter()
+            out: list[Any] = [None] * len(asked)
+            misses = []
+            for j, (i, question) in enumerate(asked):
+                counts[i]["steps"] += 1
+                hit = self.cache.get(self._score_key(*question), self._fits(len(question[2])))
+                if hit is not None:
+                    counts[i]["cached"] += 1
+                    out[j] = hit["logprobs"]
+                else:
+                    misses.append(j)
+            if misses:
+                try:
+                    scored = self._score_local_many([asked[j][1] for j in misses])
+                except AnticipationFailed as exc:
+                    scored = [(exc, 0)] * len(misses)
+                for j, (lps, tokens) in zip(misses, scored):
+                    i, question = asked[j]
+                    counts[i]["prompt_tokens"] += tokens
+                    out[j] = lps
+                    if self._fits(len(question[2]))({"logprobs": lps}):
+                        self.cache.put(self._score_key(*question), {"logprobs": lps})
+            share = (time.perf_counter() - started) / len(asked)
+            for i, _ in asked:
+                counts[i]["seconds"] += share
+            return out
+
+        for i, c, result in zip(where, counts, scoring.search_many(items, backend, beam=self.options.beam)):
+            answers[i] = result if isinstance(result, AnticipationFailed) else self._scored(result, c, c["seconds"])
+        return answers
+
+    def _score_key(self, prefix: str, text: str, continuations: list[str]) -> str:
+        o = self.options
+        return Cache.key({"mode": SCORE_VERSION, "model": o.model, "api_base": o.api_base,
+                          "start": o.score_start, "prefix": prefix, "text": text, "continuations": continuations})
+
+    @staticmethod
+    def _fits(n: int) -> Callable[[Any], bool]:
+        """Whether a cached value is the log-probabilities of ``n`` continuations."""
+
+        def fits(v: Any) -> bool:
+            lps = v.get("logprobs") if isinstance(v, dict) else None
+            return (isinstance(lps, list) and len(lps) == n
+                    and all(isinstance(lp, list) and lp and all(isinstance(x, (int, float)) and x <= 0 for x in lp)
+                            for lp in lps))
+
+        return fits
 
     def _scorer(self, counts: dict) -> scoring.Backend:
         o = self.options
 
         def backend(prefix: str, text: str, continuations: list[str]) -> list[list[float]]:
             counts["steps"] += 1
-            key = Cache.key({"mode": SCORE_VERSION, "model": o.model, "api_base": o.api_base,
-                             "start": o.score_start, "prefix": prefix, "text": text, "continuations": continuations})
-
-            def fits(v: Any) -> bool:
-                lps = v.get("logprobs") if isinstance(v, dict) else None
-                return (isinstance(lps, list) and len(lps) == len(continuations)
-                        and all(isinstance(lp, list) and lp and all(isinstance(x, (int, float)) and x <= 0 for x in lp)
-                                for lp in lps))
-
+            key = self._score_key(prefix, text, continuations)
+            fits = self._fits(len(continuations))
             hit = self.cache.get(key, fits)
             if hit is not None:
                 counts["cached"] += 1
                 return hit["logprobs"]
             if self.local:
-                out, tokens = self._score_local(prefix, text, continuations)
+                [(out, tokens)] = self._score_local_many([(prefix, text, continuations)])
             else:
                 out, tokens = [], 0
                 for c in continuations:
@@ -239,19 +301,20 @@ class LLM:
 
         return backend
 
-    def _score_local(self, prefix: str, text: str, continuations: list[str]) -> tuple[list[list[float]], int]:
+    def _score_local_many(self, questions: list[scoring.Question]) -> list[tuple[list[list[float]], int]]:
+        """The questions scored by the in-process model in one go: per question, the
+        candidates' token log-probabilities and the prompt tokens that were evaluated."""
         from . import local
 
         with local.deadline(self.options.timeout):
             sc = local.scorer(self.options.model[len(LOCAL_PREFIX):])
-            before = len(sc.tokens)
             try:
                 start = sc.tokenize(self.options.score_start, special=True) if self.options.score_start else []
-                out = sc.score(start + sc.tokenize(prefix) + sc.tokenize(text), [sc.tokenize(c) for c in continuations])
+                return sc.score_many([(start + sc.tokenize(prefix) + sc.tokenize(text), [sc.tokenize(c) for c in conts])
+                                      for prefix, text, conts in questions])
             except local.Deadline:
                 raise AnticipationFailed(f"{self.options.model}: the {self.options.timeout:g} s deadline passed "
                                          "while the local model was scoring") from None
-            return out, max(0, len(sc.tokens) - before)
 
     # --- one chat call of the generate mode: cache, structured output
 

@@ -353,10 +353,14 @@ class Scorer:
     evaluated in one batch, each in a sequence of its own on top of the slot, and removed
     afterwards; tokens that candidates share at their start ("Collect dirty clothes",
     "Collect clean clothes") are evaluated once, as one cell of all their sequences (the trie
-    of the candidates' tokens). A decode is aborted (llama.cpp's abort callback, checked between the
-    graph's nodes) once the :class:`deadline` passed: :class:`Deadline`."""
+    of the candidates' tokens). The prompt's new part (a step's new line) is the root of that
+    trie, in the same batch: a step is one llama_decode. :meth:`score_many` scores several
+    prompts (the steps of several searches, :func:`aa_plugins.llm.scoring.search_many`) in
+    one batch, which costs much less than a batch each. A decode is aborted (llama.cpp's
+    abort callback, checked between the graph's nodes) once the :class:`deadline` passed:
+    :class:`Deadline`."""
 
-    def __init__(self, llm, slots: int = 8, n_seq: int = 48, n_ctx: int = 8192):
+    def __init__(self, llm, slots: int = 8, n_seq: int = 128, n_ctx: int = 8192):
         import llama_cpp
         from llama_cpp import _internals
 
@@ -436,27 +440,37 @@ class Scorer:
             n += 1
         return n
 
-    def prefix(self, tokens: list[int]) -> dict[str, Any]:
-        """A slot holding ``tokens``, evaluating only what no slot holds yet."""
+    def _slot(self, tokens: list[int], taken: tuple = ()) -> tuple[dict[str, Any], int]:
+        """The slot for ``tokens`` and how many of them it holds already: the slot that shares
+        the longest start with them, extended, or the least recently used one started from
+        that shared part (never one of ``taken``: the slots of the other prompts of the same
+        batch, which may be copied from but not changed). When it holds all of them, its
+        ``last`` (the logits after them) is set; otherwise ``last`` is None and the tokens past
+        the count are still to be evaluated."""
         self._clock += 1
         best = max(self.slots, key=lambda s: (self._shared(s["tokens"], tokens), s["used"]))
         keep = self._shared(best["tokens"], tokens)
-        if keep == len(best["tokens"]) or not best["tokens"]:
+        if (keep == len(best["tokens"]) or not best["tokens"]) and not any(best is t for t in taken):
             slot = best  # it holds a start of ``tokens``: extend it
-        else:  # it holds more: start the least recently used slot from the shared part
-            slot = min((s for s in self.slots if s is not best), key=lambda s: s["used"])
+        else:  # it holds more (or is another prompt's): start the least recently used slot from the shared part
+            slot = min((s for s in self.slots if s is not best and not any(s is t for t in taken)),
+                       key=lambda s: s["used"])
             mem = self._memory()
             self._lib.llama_memory_seq_rm(mem, slot["seq"], -1, -1)
             self._lib.llama_memory_seq_cp(mem, best["seq"], slot["seq"], 0, keep)
             slot.update(tokens=best["tokens"][:keep], last=None)
         slot["used"] = self._clock
         if keep == len(tokens) and slot["last"] is not None and len(slot["tokens"]) == keep:
-            return slot
+            return slot, keep
         if keep == len(tokens):  # re-evaluate the last token for its logits
             keep -= 1
             self._lib.llama_memory_seq_rm(self._memory(), slot["seq"], keep, -1)
             slot["tokens"] = slot["tokens"][:keep]
         slot["last"] = None
+        return slot, keep
+
+    def _extend(self, slot: dict[str, Any], tokens: list[int], keep: int) -> None:
+        """Evaluate ``tokens`` past the ``keep`` that ``slot`` holds, on their own."""
         try:
             for start in range(keep, len(tokens), self.n_batch):
                 chunk = tokens[start:start + self.n_batch]
@@ -467,52 +481,124 @@ class Scorer:
             self._lib.llama_memory_seq_rm(self._memory(), slot["seq"], len(slot["tokens"]), -1)
             raise
         slot["last"] = self._logits(1)[0]
-        return slot
 
     def score(self, prefix: list[int], candidates: list[list[int]]) -> list[list[float]]:
         """Each candidate's token log-probabilities as the continuation of ``prefix``."""
-        slot = self.prefix(prefix)
-        n, base = len(slot["tokens"]), slot["seq"]
-        out: list[list[float]] = [[float(slot["last"][c[0]])] if c else [] for c in candidates]
-        # candidates go in batches, each in a sequence of its own above the slots'; a start
-        # that several candidates share is one entry (one cell) of all their sequences
-        first = len(self.slots)
-        pending = sorted((c, i) for i, c in enumerate(candidates) if len(c) > 1)
+        return self.score_many([(prefix, candidates)])[0][0]
+
+    def score_many(self, jobs: list[tuple[list[int], list[list[int]]]]) -> list[tuple[list[list[float]], int]]:
+        """:meth:`score` for several prompts at once, in as few llama_decode calls as fit
+        (a decode's cost grows much less than its rows: five steps' candidates together
+        cost about two thirds of five decodes); per prompt, its candidates' token
+        log-probabilities and how many of the prompt's tokens had to be evaluated.
+
+        Each prompt takes a slot of its own. What no slot holds of a prompt yet (a step's
+        new line) goes into the same batch as its first candidates, as the root of their
+        trie: one cell of the slot's sequence and of every candidate's, so a step is one
+        decode, not two. The candidates are evaluated each in a sequence of its own above
+        the slots' and removed afterwards."""
+        out: list[Any] = [None] * len(jobs)
+        waiting = list(range(len(jobs)))
+        per = len(self.slots) - 1  # prompts per round: each takes a slot of its own
+        while waiting:
+            now: list[int] = []
+            later: list[int] = []
+            for j in waiting:
+                prompt = jobs[j][0]
+                held = max(self._shared(s["tokens"], prompt) for s in self.slots)
+                if len(now) == per or any(self._shared(jobs[k][0], prompt) > held + 16 for k in now):
+                    later.append(j)  # it shares more with a prompt of this round than any slot holds: after it
+                else:
+                    now.append(j)
+            for j, result in zip(now, self._score_round([jobs[j] for j in now])):
+                out[j] = result
+            waiting = later
+        return out
+
+    def _score_round(self, jobs: list[tuple[list[int], list[list[int]]]]) -> list[tuple[list[list[float]], int]]:
+        work: list[dict[str, Any]] = []
+        taken: list[dict[str, Any]] = []
+        for prefix, candidates in jobs:
+            slot, keep = self._slot(prefix, tuple(taken))
+            taken.append(slot)
+            rest = prefix[keep:] if slot["last"] is None else []
+            pending = sorted((c, i) for i, c in enumerate(candidates) if len(c) > 1)
+            if rest and (not pending or len(rest) > self.n_batch // 2):
+                self._extend(slot, prefix, keep)  # nothing to share the batch with, or a long prompt
+            job = {"slot": slot, "keep": keep, "prefix": prefix, "rest": rest if slot["last"] is None else [],
+                   "pending": pending, "candidates": candidates, "new": len(rest), "out": None}
+            if not job["rest"]:
+                job["out"] = self._firsts(slot["last"], candidates)
+            work.append(job)
         mem = self._memory()
-        while pending:
-            nodes: dict[tuple[int, ...], int] = {}  # a start of candidates -> its entry
+        while any(job["pending"] for job in work):
             entries: list[tuple[int, int, list[int], bool]] = []  # (token, position, its sequences, logits)
-            group: list[tuple[list[int], int, list[int]]] = []  # (tokens, index, its entries)
-            while pending and first + len(group) < self.n_seq:
-                c, i = pending[0]
-                starts = [tuple(c[:j + 1]) for j in range(len(c) - 1)]
-                if len(entries) + sum(k not in nodes for k in starts) > self.n_batch:
+            groups: list[tuple[dict, list[int], int, list[int]]] = []  # (job, tokens, index, its entries)
+            leading: list[tuple[dict, int]] = []  # (job, its new part's last entry) decoded in this batch
+            copies: list[tuple[int, int, int]] = []  # (from sequence, to sequence, cells)
+            seq = len(self.slots)
+            for job in work:
+                if not job["pending"] or seq >= self.n_seq:
+                    continue
+                rest, n = job["rest"], len(job["prefix"])
+                first_new = len(rest) + len(job["pending"][0][0]) - 1
+                if entries and len(entries) + first_new > self.n_batch:
                     break
-                pending.pop(0)
-                seq, path = first + len(group), []
-                for j, key in enumerate(starts):
-                    if key not in nodes:
-                        nodes[key] = len(entries)
-                        entries.append((c[j], n + j, [], True))
-                    entries[nodes[key]][2].append(seq)
-                    path.append(nodes[key])
-                group.append((c, i, path))
-            if not group:
-                raise ValueError("a candidate is longer than llama.cpp's batch")
-            for s in range(first, first + len(group)):
-                self._lib.llama_memory_seq_cp(mem, base, s, 0, n)
+                lead = [job["slot"]["seq"]]  # the sequences that the prompt's new part belongs to
+                if rest:
+                    entries.extend((t, job["keep"] + j, lead, j == len(rest) - 1) for j, t in enumerate(rest))
+                    leading.append((job, len(entries) - 1))
+                nodes: dict[tuple[int, ...], int] = {}  # a start of candidates -> its entry
+                while job["pending"] and seq < self.n_seq:
+                    c, i = job["pending"][0]
+                    starts = [tuple(c[:j + 1]) for j in range(len(c) - 1)]
+                    if len(entries) + sum(k not in nodes for k in starts) > self.n_batch:
+                        break
+                    job["pending"].pop(0)
+                    path: list[int] = []
+                    lead.append(seq)
+                    for j, key in enumerate(starts):
+                        if key not in nodes:
+                            nodes[key] = len(entries)
+                            entries.append((c[j], n + j, [], True))
+                        entries[nodes[key]][2].append(seq)
+                        path.append(nodes[key])
+                    groups.append((job, c, i, path))
+                    copies.append((job["slot"]["seq"], seq, job["keep"] if rest else n))
+                    seq += 1
+                if len(lead) == 1:
+                    raise ValueError("a candidate is longer than llama.cpp's batch")
+                job["rest"] = []  # from here on, the prompt's new part is in this batch
+            rows, count = [], 0  # the logits' rows: one per entry that wants them, in order
+            for e in entries:
+                rows.append(count)
+                count += e[3]
+            for src, dst, cells in copies:
+                self._lib.llama_memory_seq_cp(mem, src, dst, 0, cells)
             try:
                 self._decode(entries)
-                values = _logprobs(self._raw(len(entries)), [(r, c[k + 1]) for c, _, path in group
-                                                             for k, r in enumerate(path)])
+                raw = self._raw(count)
+                for job, last in leading:
+                    job["slot"]["tokens"], job["slot"]["last"] = list(job["prefix"]), _log_softmax(raw[rows[last]:rows[last] + 1])[0]
+                    job["out"] = self._firsts(job["slot"]["last"], job["candidates"])
+                values = _logprobs(raw, [(rows[r], c[k + 1]) for _, c, _, path in groups for k, r in enumerate(path)])
+            except BaseException:
+                for job, _ in leading:  # the slot keeps what it held
+                    self._lib.llama_memory_seq_rm(mem, job["slot"]["seq"], job["keep"], -1)
+                    job["slot"]["last"] = None
+                raise
             finally:
-                for s in range(first, first + len(group)):
-                    self._lib.llama_memory_seq_rm(mem, s, -1, -1)
+                for _, dst, _ in copies:
+                    self._lib.llama_memory_seq_rm(mem, dst, -1, -1)
             at = 0
-            for c, i, path in group:
-                out[i].extend(values[at:at + len(path)])
+            for job, c, i, path in groups:
+                job["out"][i].extend(values[at:at + len(path)])
                 at += len(path)
-        return out
+        return [(job["out"], job["new"]) for job in work]
+
+    @staticmethod
+    def _firsts(last, candidates: list[list[int]]) -> list[list[float]]:
+        return [[float(last[c[0]])] if c else [] for c in candidates]
 
 
 def _log_softmax(x):

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable, Generator
 
 from aa_framework import AnticipationFailed, AnticipationRequest
 
@@ -65,20 +65,22 @@ class _Hypothesis:
     score: float = 0.0
 
 
-def step(request: AnticipationRequest, chosen: list[str], *, prefix: str, today: str, line: Callable[[str], str],
-         backend: Backend, order: bool, extra: bool, normalise: str = "mean",
-         sharpness: float = 1.0, line_end: bool = False) -> list[tuple[str, float, float]]:
-    """The candidates after ``chosen``, each with its score and probability (the softmax of
-    the scores times ``sharpness`` over the candidates), best first; empty when nothing can
-    come next."""
+def _query(request: AnticipationRequest, chosen: list[str], *, prefix: str, today: str, line: Callable[[str], str],
+           order: bool, extra: bool, line_end: bool = False, **_) -> tuple[list[str], tuple[str, str, list[str]]] | None:
+    """The candidates after ``chosen`` and the backend's question for them (prefix, text,
+    continuations); None when nothing can come next."""
     options = candidates(request, chosen, order, extra)
     if not options:
-        return []
+        return None
     text = today + "".join(line(t) for t in chosen)
     continuations = [line(t) for t in options]
     if not line_end:  # the names alone: their line end is one more token to evaluate for each
         continuations = [c.rstrip("\n") or c for c in continuations]
-    logprobs = backend(prefix, text, continuations)
+    return options, (prefix, text, continuations)
+
+
+def _ranked(options: list[str], logprobs: list[list[float]], normalise: str = "mean", sharpness: float = 1.0,
+            **_) -> list[tuple[str, float, float]]:
     if len(logprobs) != len(options):
         raise AnticipationFailed(f"the backend scored {len(logprobs)} of {len(options)} candidates")
     scores = [normalised(lp, normalise) for lp in logprobs]
@@ -86,22 +88,38 @@ def step(request: AnticipationRequest, chosen: list[str], *, prefix: str, today:
     return sorted(zip(options, scores, probs), key=lambda x: -x[1])
 
 
-def search(request: AnticipationRequest, *, beam: int = 1, **how) -> tuple[list[str], list[float], int]:
-    """The anticipated tasks, their confidences, and the number of candidates scored.
+def step(request: AnticipationRequest, chosen: list[str], *, backend: Backend, **how) -> list[tuple[str, float, float]]:
+    """The candidates after ``chosen``, each with its score and probability (the softmax of
+    the scores times ``sharpness`` over the candidates), best first; empty when nothing can
+    come next."""
+    q = _query(request, chosen, **how)
+    if q is None:
+        return []
+    options, question = q
+    return _ranked(options, backend(*question), **how)
 
-    ``how`` is :func:`step`'s: ``prefix`` the text that stays the same during a day,
-    ``today`` today's part so far, ``line(task_id)`` the text of one task in the list (its
-    continuation), the ``backend``, ``order``, ``extra``, ``normalise``, ``sharpness`` and
-    ``line_end``."""
+
+#: the search's question to the backend: (prefix, text, continuations)
+Question = tuple[str, str, list[str]]
+Result = tuple[list[str], list[float], int]
+
+
+def searching(request: AnticipationRequest, *, beam: int = 1, **how) -> Generator[Question, list[list[float]], Result]:
+    """The search as a generator: it yields each question for the backend and is sent the
+    answer (the continuations' token log-probabilities); it returns what :func:`search`
+    returns. So several searches can be driven in lockstep and their questions scored
+    together (:func:`search_many`)."""
     beams = [_Hypothesis()]
     scored = 0
     for _ in range(request.horizon):
         grown: list[_Hypothesis] = []
         for h in beams:
-            ranked = step(request, h.tasks, **how)
-            if not ranked:
+            q = _query(request, h.tasks, **how)
+            if q is None:
                 grown.append(h)  # nothing can come next: this answer is complete
                 continue
+            options, question = q
+            ranked = _ranked(options, (yield question), **how)
             scored += len(ranked)
             for task, _, p in ranked[:beam]:
                 grown.append(_Hypothesis(h.tasks + [task], h.confidence + [p], h.score + math.log(max(p, 1e-300))))
@@ -112,3 +130,45 @@ def search(request: AnticipationRequest, *, beam: int = 1, **how) -> tuple[list[
     if not best.tasks and request.horizon > 0:
         raise AnticipationFailed("no task can come next (the candidate list is empty)")
     return best.tasks, best.confidence, scored
+
+
+def search(request: AnticipationRequest, *, backend: Backend, beam: int = 1, **how) -> Result:
+    """The anticipated tasks, their confidences, and the number of candidates scored.
+
+    ``how`` is :func:`step`'s: ``prefix`` the text that stays the same during a day,
+    ``today`` today's part so far, ``line(task_id)`` the text of one task in the list (its
+    continuation), the ``backend``, ``order``, ``extra``, ``normalise``, ``sharpness`` and
+    ``line_end``."""
+    return search_many([(request, how)], lambda asked: [backend(*q) for _, q in asked], beam=beam)[0]
+
+
+def search_many(items: list[tuple[AnticipationRequest, dict]],
+                backend: Callable[[list[tuple[int, Question]]], list], beam: int = 1) -> list[Result | AnticipationFailed]:
+    """Several searches in lockstep: at each round every search still going asks one
+    question, and ``backend`` answers them together (given (item's index, question) pairs,
+    it returns per question a list of log-probabilities or an :class:`AnticipationFailed`).
+    A search that fails gives its :class:`AnticipationFailed` in its place (a single item's
+    is raised)."""
+    gens = [searching(request, beam=beam, **how) for request, how in items]
+    results: list[Any] = [None] * len(gens)
+    asking: dict[int, Question] = {}
+
+    def advance(i: int, answer: Any = None, first: bool = False) -> None:
+        try:
+            if isinstance(answer, AnticipationFailed):
+                raise answer
+            asking[i] = next(gens[i]) if first else gens[i].send(answer)
+        except StopIteration as done:
+            results[i] = done.value
+        except AnticipationFailed as exc:
+            if len(gens) == 1:
+                raise
+            results[i] = exc
+
+    for i in range(len(gens)):
+        advance(i, first=True)
+    while asking:
+        asked = [(i, asking.pop(i)) for i in list(asking)]
+        for (i, _), answer in zip(asked, backend(asked)):
+            advance(i, answer)
+    return results
