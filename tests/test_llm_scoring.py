@@ -134,10 +134,13 @@ def test_prompts_of_a_batch_that_share_a_start_evaluate_it_once():
 
     with local.LOCK:
         sc = local.Scorer(local.load("smollm2"))  # empty slots
-        day = sc.tokenize("".join(LIB[t].name + "\n" for t in ROUTINE) * 3)
-        jobs = [(day + sc.tokenize(LIB[t].name + "\n"), [sc.tokenize("Water the plants"), sc.tokenize("Cut grass")])
-                for t in ROUTINE[:3]]
-        out = sc.score_many(jobs)
+        try:
+            day = sc.tokenize("".join(LIB[t].name + "\n" for t in ROUTINE) * 3)
+            jobs = [(day + sc.tokenize(LIB[t].name + "\n"), [sc.tokenize("Water the plants"), sc.tokenize("Cut grass")])
+                    for t in ROUTINE[:3]]
+            out = sc.score_many(jobs)
+        finally:
+            sc.close()
     assert len(day) > 60
     assert out[0][1] == len(jobs[0][0])  # the first prompt evaluated whole
     assert all(new < 16 for _, new in out[1:])  # the others after it, from its cells

@@ -385,6 +385,11 @@ class Scorer:
         self._clock = 0
         self.evaluated = 0  # tokens given to llama_decode so far
 
+    def close(self) -> None:
+        """Free the llama.cpp context and batch."""
+        self._lib.llama_batch_free(self.batch)
+        self.ctx.close()
+
     @property
     def tokens(self) -> list[int]:
         """What the most recently used slot holds."""
@@ -627,8 +632,7 @@ _scorers: dict[str, Scorer] = {}
 def _close() -> None:
     """Free llama.cpp's contexts before the interpreter tears its modules down."""
     for sc in _scorers.values():
-        sc._lib.llama_batch_free(sc.batch)
-        sc.ctx.close()
+        sc.close()
     _scorers.clear()
     for llm in _models.values():
         llm.close()
