@@ -133,8 +133,12 @@ class LLM:
 
     # --- what the pipeline calls
 
+    @staticmethod
+    def _nothing_to_anticipate(request: AnticipationRequest) -> bool:
+        return request.horizon == 0 or not [t for t in request.tasks.ids() if t not in set(request.observed)]
+
     def anticipate(self, request: AnticipationRequest) -> Anticipation:
-        if request.horizon == 0 or not [t for t in request.tasks.ids() if t not in set(request.observed)]:
+        if self._nothing_to_anticipate(request):
             return Anticipation(tasks=[], confidence=[] if self.scoring else None)
         self._setup()
         stats = generation.Stats(self.options.model)
@@ -218,7 +222,7 @@ class LLM:
         answers: list[Any] = [None] * len(requests)
         items, where, counts = [], [], []
         for i, req in enumerate(requests):
-            if req.horizon == 0 or not [t for t in req.tasks.ids() if t not in set(req.observed)]:
+            if self._nothing_to_anticipate(req):
                 answers[i] = Anticipation(tasks=[], confidence=[])
                 continue
             c = {"steps": 0, "cached": 0, "prompt_tokens": 0, "seconds": 0.0}
@@ -228,27 +232,7 @@ class LLM:
 
         def backend(asked: list[tuple[int, scoring.Question]]) -> list[Any]:
             started = time.perf_counter()
-            out: list[Any] = [None] * len(asked)
-            misses = []
-            for j, (i, question) in enumerate(asked):
-                counts[i]["steps"] += 1
-                hit = self.cache.get(self._score_key(*question), self._fits(len(question[2])))
-                if hit is not None:
-                    counts[i]["cached"] += 1
-                    out[j] = hit["logprobs"]
-                else:
-                    misses.append(j)
-            if misses:
-                try:
-                    scored = self._score_local_many([asked[j][1] for j in misses])
-                except AnticipationFailed as exc:
-                    scored = [(exc, 0)] * len(misses)
-                for j, (lps, tokens) in zip(misses, scored):
-                    i, question = asked[j]
-                    counts[i]["prompt_tokens"] += tokens
-                    out[j] = lps
-                    if self._fits(len(question[2]))({"logprobs": lps}):
-                        self.cache.put(self._score_key(*question), {"logprobs": lps})
+            out = self._answers(asked, counts)
             share = (time.perf_counter() - started) / len(asked)
             for i, _ in asked:
                 counts[i]["seconds"] += share
@@ -276,30 +260,55 @@ class LLM:
         return fits
 
     def _scorer(self, counts: dict) -> scoring.Backend:
-        o = self.options
+        """The backend of one request's search (its counts in ``counts``)."""
 
         def backend(prefix: str, text: str, continuations: list[str]) -> list[list[float]]:
-            counts["steps"] += 1
-            key = self._score_key(prefix, text, continuations)
-            fits = self._fits(len(continuations))
-            hit = self.cache.get(key, fits)
-            if hit is not None:
-                counts["cached"] += 1
-                return hit["logprobs"]
-            if self.local:
-                [(out, tokens)] = self._score_local_many([(prefix, text, continuations)])
-            else:
-                out, tokens = [], 0
-                for c in continuations:
-                    lp, n = self.caller.logprobs(o.score_start + prefix + text + c, len(c))
-                    out.append(lp)
-                    tokens += n
-            counts["prompt_tokens"] += tokens
-            if fits({"logprobs": out}):
-                self.cache.put(key, {"logprobs": out})
-            return out
+            [answer] = self._answers([(0, (prefix, text, continuations))], [counts])
+            if isinstance(answer, AnticipationFailed):
+                raise answer
+            return answer
 
         return backend
+
+    def _answers(self, asked: list[tuple[int, scoring.Question]], counts: list[dict]) -> list[Any]:
+        """Per (request's index, question): the continuations' token log-probabilities, from
+        the cache or else from the model (in process all the questions it lacks in one batch,
+        over HTTP one call per continuation), or the :class:`AnticipationFailed` of the call;
+        ``counts[i]`` counts request i's steps, cache hits and prompt tokens."""
+        out: list[Any] = [None] * len(asked)
+        keys = [self._score_key(*question) for _, question in asked]
+        misses = []
+        for j, (i, question) in enumerate(asked):
+            counts[i]["steps"] += 1
+            hit = self.cache.get(keys[j], self._fits(len(question[2])))
+            if hit is not None:
+                counts[i]["cached"] += 1
+                out[j] = hit["logprobs"]
+            else:
+                misses.append(j)
+        if not misses:
+            return out
+        try:
+            questions = [asked[j][1] for j in misses]
+            scored = self._score_local_many(questions) if self.local else [self._score_remote(*q) for q in questions]
+        except AnticipationFailed as exc:
+            scored = [(exc, 0)] * len(misses)
+        for j, (lps, tokens) in zip(misses, scored):
+            i, question = asked[j]
+            counts[i]["prompt_tokens"] += tokens
+            out[j] = lps
+            if self._fits(len(question[2]))({"logprobs": lps}):
+                self.cache.put(keys[j], {"logprobs": lps})
+        return out
+
+    def _score_remote(self, prefix: str, text: str, continuations: list[str]) -> tuple[list[list[float]], int]:
+        """One question over HTTP: each continuation's log-probabilities echoed by the server."""
+        out, tokens = [], 0
+        for c in continuations:
+            lp, n = self.caller.logprobs(self.options.score_start + prefix + text + c, len(c))
+            out.append(lp)
+            tokens += n
+        return out, tokens
 
     def _score_local_many(self, questions: list[scoring.Question]) -> list[tuple[list[list[float]], int]]:
         """The questions scored by the in-process model in one go: per question, the

@@ -390,11 +390,6 @@ class Scorer:
         self._lib.llama_batch_free(self.batch)
         self.ctx.close()
 
-    @property
-    def tokens(self) -> list[int]:
-        """What the most recently used slot holds."""
-        return max(self.slots, key=lambda s: s["used"])["tokens"]
-
     def tokenize(self, text: str, special: bool = False) -> list[int]:
         return self.llm.tokenize(text.encode("utf-8"), add_bos=False, special=special)
 
@@ -527,11 +522,13 @@ class Scorer:
             slot, keep = self._slot(prefix, tuple(taken))
             taken.append(slot)
             rest = prefix[keep:] if slot["last"] is None else []
+            new = len(rest)
             pending = sorted((c, i) for i, c in enumerate(candidates) if len(c) > 1)
             if rest and (not pending or len(rest) > self.n_batch // 2):
                 self._extend(slot, prefix, keep)  # nothing to share the batch with, or a long prompt
-            job = {"slot": slot, "keep": keep, "prefix": prefix, "rest": rest if slot["last"] is None else [],
-                   "pending": pending, "candidates": candidates, "new": len(rest), "out": None}
+                rest = []
+            job = {"slot": slot, "keep": keep, "prefix": prefix, "rest": rest, "pending": pending,
+                   "candidates": candidates, "new": new, "out": None}
             if not job["rest"]:
                 job["out"] = self._firsts(slot["last"], candidates)
             work.append(job)

@@ -32,6 +32,10 @@ from .parsing import allowed_next
 
 #: backend(prefix, text, continuations) -> per continuation, its tokens' log-probabilities
 Backend = Callable[[str, str, list[str]], list[list[float]]]
+#: the search's question to the backend: (prefix, text, continuations)
+Question = tuple[str, str, list[str]]
+#: the anticipated tasks, their confidences, and the number of candidates scored
+Result = tuple[list[str], list[float], int]
 
 
 def candidates(request: AnticipationRequest, chosen: list[str], order: bool, extra: bool) -> list[str]:
@@ -66,7 +70,7 @@ class _Hypothesis:
 
 
 def _query(request: AnticipationRequest, chosen: list[str], *, prefix: str, today: str, line: Callable[[str], str],
-           order: bool, extra: bool, line_end: bool = False, **_) -> tuple[list[str], tuple[str, str, list[str]]] | None:
+           order: bool, extra: bool, line_end: bool = False, **_) -> tuple[list[str], Question] | None:
     """The candidates after ``chosen`` and the backend's question for them (prefix, text,
     continuations); None when nothing can come next."""
     options = candidates(request, chosen, order, extra)
@@ -97,11 +101,6 @@ def step(request: AnticipationRequest, chosen: list[str], *, backend: Backend, *
         return []
     options, question = q
     return _ranked(options, backend(*question), **how)
-
-
-#: the search's question to the backend: (prefix, text, continuations)
-Question = tuple[str, str, list[str]]
-Result = tuple[list[str], list[float], int]
 
 
 def searching(request: AnticipationRequest, *, beam: int = 1, **how) -> Generator[Question, list[list[float]], Result]:
@@ -139,7 +138,10 @@ def search(request: AnticipationRequest, *, backend: Backend, beam: int = 1, **h
     ``today`` today's part so far, ``line(task_id)`` the text of one task in the list (its
     continuation), the ``backend``, ``order``, ``extra``, ``normalise``, ``sharpness`` and
     ``line_end``."""
-    return search_many([(request, how)], lambda asked: [backend(*q) for _, q in asked], beam=beam)[0]
+    [result] = search_many([(request, how)], lambda asked: [backend(*q) for _, q in asked], beam=beam)
+    if isinstance(result, AnticipationFailed):
+        raise result
+    return result
 
 
 def search_many(items: list[tuple[AnticipationRequest, dict]],
@@ -147,26 +149,23 @@ def search_many(items: list[tuple[AnticipationRequest, dict]],
     """Several searches in lockstep: at each round every search still going asks one
     question, and ``backend`` answers them together (given (item's index, question) pairs,
     it returns per question a list of log-probabilities or an :class:`AnticipationFailed`).
-    A search that fails gives its :class:`AnticipationFailed` in its place (a single item's
-    is raised)."""
+    A search that fails gives its :class:`AnticipationFailed` in its place."""
     gens = [searching(request, beam=beam, **how) for request, how in items]
     results: list[Any] = [None] * len(gens)
     asking: dict[int, Question] = {}
 
-    def advance(i: int, answer: Any = None, first: bool = False) -> None:
+    def advance(i: int, answer: Any = None) -> None:
         try:
             if isinstance(answer, AnticipationFailed):
                 raise answer
-            asking[i] = next(gens[i]) if first else gens[i].send(answer)
+            asking[i] = gens[i].send(answer)  # the first send (None) starts it
         except StopIteration as done:
             results[i] = done.value
         except AnticipationFailed as exc:
-            if len(gens) == 1:
-                raise
             results[i] = exc
 
     for i in range(len(gens)):
-        advance(i, first=True)
+        advance(i)
     while asking:
         asked = [(i, asking.pop(i)) for i in list(asking)]
         for (i, _), answer in zip(asked, backend(asked)):
