@@ -9,6 +9,14 @@ plans' costs against the same tasks one by one (the guard's incumbent, from the 
 
     .venv/bin/python benchmarks/joint_search.py runs/anticipation-pays -j 2
     .venv/bin/python benchmarks/joint_search.py runs/anticipation-pays --k 6 --strategies restarts,bounded
+    .venv/bin/python benchmarks/joint_search.py runs/anticipation-pays --k 3 --strategies optimal --time-limit 60
+    .venv/bin/python benchmarks/joint_search.py runs/anticipation-pays --k 3 --strategies optimal --time-limit 240 \
+        --again benchmarks/results/joint_search.json --out benchmarks/results/joint_search_240.json
+
+``optimal`` is A* on LM-cut (``seq-opt-lmcut``): the optimal cost of each call's tasks as one
+joint goal when it finishes, else the lower bound it had reached (the last ``f = ...`` of FD's
+log); the table then sets it beside the plan the act loop really ran for those tasks (the
+guard's winner, ``chosen``): how much cheaper any chunk planner could have made that call.
 
 Writes every run to benchmarks/results/joint_search.json.
 """
@@ -18,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import statistics
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -32,7 +41,15 @@ STRATEGIES: dict[str, dict] = {
     "restarts": {"config": "wastar-restarts"},
     "bounded": {"config": "wastar-restarts", "bounded": True},
     "bounded-100": {"config": "wastar-restarts", "bounded": True, "phases": 100},
+    "optimal": {"config": "seq-opt-lmcut"},
+    "optimal-bjolp": {"config": "seq-opt-bjolp"},
+    "optimal-ms": {"config": "seq-opt-merge-and-shrink"},
 }
+
+
+def lower_bound(log: str | None) -> float | None:
+    values = [float(v) for v in re.findall(r"f = (\d+(?:\.\d+)?)", log or "")]
+    return max(values) if values else None
 
 
 def parse_step(text: str) -> PlanStep:
@@ -67,9 +84,11 @@ def problems(folder: Path, ks: set[int]) -> list[dict]:
                 continue
             seen.add(key)
             grouped = g["grouped"].get(str(len(tasks)))
+            chosen = p["cost"] if p["tasks"] == tasks and p["status"].startswith("solved") else None
             out.append({"label": f"seed {c['routine.seed']} k={a['horizon']} call {i}", "k": a["horizon"],
                         "tasks": tasks, "facts": facts, "sequential": g["sequential"]["cost"],
-                        "grouped": grouped["cost"] if grouped else None, "shipped_joint": g["joint"]["cost"]})
+                        "grouped": grouped["cost"] if grouped else None, "shipped_joint": g["joint"]["cost"],
+                        "chosen": chosen, "winner": g.get("winner")})
     return out
 
 
@@ -80,8 +99,12 @@ def run(name: str, prob: dict, limit: float) -> dict:
     pp = domain.problem(scene, State(facts=prob["facts"]), domain.goal_of(prob["tasks"]))
     t0 = time.monotonic()
     r = planner.solve(pp, limit)
+    proven = r.status.value == "solved-optimally"
     return {"strategy": name, "problem": prob["label"], "k": prob["k"], "status": r.status.value, "cost": r.cost,
-            "sequential": prob["sequential"], "grouped": prob["grouped"], "wall": round(time.monotonic() - t0, 2)}
+            "sequential": prob["sequential"], "grouped": prob["grouped"], "chosen": prob["chosen"],
+            "winner": prob["winner"], "proven": proven,
+            "bound": (r.cost if proven else lower_bound(r.log)) if name.startswith("optimal") else None,
+            "wall": round(time.monotonic() - t0, 2)}
 
 
 def table(rows: list[dict], names: list[str]) -> None:
@@ -98,6 +121,26 @@ def table(rows: list[dict], names: list[str]) -> None:
             cheaper = sum(1 for r in solved if r["cost"] < r["sequential"])
             print(f"| {name} | {k} | {len(mine)} | {len(solved)} | {joint / seq:.3f} | {cheaper} | {best / seq:.3f} | "
                   f"{statistics.median(r['wall'] for r in mine):.1f} |")
+    fewer = [r for r in rows if r["strategy"].startswith("optimal") and r["chosen"] is None and r["proven"]]
+    if fewer:
+        missed = [r for r in fewer if r["bound"] < r["sequential"]]
+        print(f"\nCalls where the act loop ran fewer than all the tasks (nothing joint paid), optimum proven: "
+              f"{len(fewer)}; where a joint plan cheaper than the tasks one by one exists: {len(missed)} "
+              f"({sum(r['sequential'] - r['bound'] for r in missed):g} s of saving missed)")
+    opt = [r for r in rows if r["strategy"].startswith("optimal") and r["chosen"] is not None]
+    if opt:
+        print("\nThe plans the act loop ran (chosen) against A* on LM-cut (the optimum, or a lower bound):\n")
+        print("| k | calls | proven optimal | chosen (sum) | optimum or bound (sum) | chosen / bound | "
+              "chosen = optimum | sequential / chosen |")
+        print("|---|---|---|---|---|---|---|---|")
+        for k in sorted({r["k"] for r in opt}):
+            mine = [r for r in opt if r["k"] == k]
+            proven = [r for r in mine if r["proven"]]
+            ch = sum(r["chosen"] for r in mine)
+            bd = sum(r["bound"] or 0 for r in mine)
+            same = sum(1 for r in proven if r["chosen"] <= r["bound"] + 1e-6)
+            print(f"| {k} | {len(mine)} | {len(proven)} | {ch:g} | {bd:g} | {ch / bd if bd else float('nan'):.3f} | "
+                  f"{same} of {len(proven)} | {sum(r['sequential'] for r in mine) / ch:.3f} |")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -108,13 +151,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("-j", "--jobs", type=int, default=1)
     ap.add_argument("--out", type=Path, default=Path("benchmarks/results/joint_search.json"))
+    ap.add_argument("--again", type=Path, default=None,
+                    help="an earlier run's JSON: keep its proven-optimal runs, run only the others again")
     args = ap.parse_args(argv)
     names = args.strategies.split(",")
     probs = problems(args.folder, {int(k) for k in args.k.split(",")})
+    rows = []
+    if args.again:  # keep what an earlier run proved optimal, run the rest again
+        earlier = json.loads(args.again.read_text())
+        rows = [r for r in earlier if r.get("proven")]
+        done = {(r["strategy"], r["problem"]) for r in rows}
+        print(f"{len(rows)} runs kept from {args.again} (proven optimal)")
+    else:
+        done = set()
     print(f"{len(probs)} problems; load average before: {os.getloadavg()}")
-    jobs = [(n, p) for p in probs for n in names]
+    jobs = [(n, p) for p in probs for n in names if (n, p["label"]) not in done]
     with ThreadPoolExecutor(args.jobs) as pool:
-        rows = []
         for r in pool.map(lambda j: run(j[0], j[1], args.time_limit), jobs):
             print(json.dumps(r), flush=True)
             rows.append(r)
