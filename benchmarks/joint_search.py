@@ -129,18 +129,19 @@ def table(rows: list[dict], names: list[str]) -> None:
               f"({sum(r['sequential'] - r['bound'] for r in missed):g} s of saving missed)")
     opt = [r for r in rows if r["strategy"].startswith("optimal") and r["chosen"] is not None]
     if opt:
-        print("\nThe plans the act loop ran (chosen) against A* on LM-cut (the optimum, or a lower bound):\n")
-        print("| k | calls | proven optimal | chosen (sum) | optimum or bound (sum) | chosen / bound | "
+        print("\nThe plans the act loop ran (chosen) against an optimal planner (the optimum, or its lower bound):\n")
+        print("| strategy | k | calls | proven optimal | chosen (sum) | optimum or bound (sum) | chosen / bound | "
               "chosen = optimum | sequential / chosen |")
-        print("|---|---|---|---|---|---|---|---|")
-        for k in sorted({r["k"] for r in opt}):
-            mine = [r for r in opt if r["k"] == k]
+        print("|---|---|---|---|---|---|---|---|---|")
+        for name, k in sorted({(r["strategy"], r["k"]) for r in opt}):
+            mine = [r for r in opt if r["strategy"] == name and r["k"] == k]
             proven = [r for r in mine if r["proven"]]
             ch = sum(r["chosen"] for r in mine)
             bd = sum(r["bound"] or 0 for r in mine)
             same = sum(1 for r in proven if r["chosen"] <= r["bound"] + 1e-6)
-            print(f"| {k} | {len(mine)} | {len(proven)} | {ch:g} | {bd:g} | {ch / bd if bd else float('nan'):.3f} | "
-                  f"{same} of {len(proven)} | {sum(r['sequential'] for r in mine) / ch:.3f} |")
+            print(f"| {name} | {k} | {len(mine)} | {len(proven)} | {ch:g} | {bd:g} | "
+                  f"{ch / bd if bd else float('nan'):.3f} | {same} of {len(proven)} | "
+                  f"{sum(r['sequential'] for r in mine) / ch:.3f} |")
 
 
 def main(argv: list[str] | None = None) -> int:
