@@ -41,6 +41,9 @@ STRATEGIES: dict[str, dict] = {
     "restarts": {"config": "wastar-restarts"},
     "bounded": {"config": "wastar-restarts", "bounded": True},
     "bounded-100": {"config": "wastar-restarts", "bounded": True, "phases": 100},
+    "phase-2s": {"config": "wastar-restarts", "phase_time": 2},
+    "phase-3s": {"config": "wastar-restarts", "phase_time": 3},
+    "restarts-300": {"config": "wastar-restarts", "phases": 300},
     "optimal": {"config": "seq-opt-lmcut"},
     "optimal-bjolp": {"config": "seq-opt-bjolp"},
     "optimal-ms": {"config": "seq-opt-merge-and-shrink"},
@@ -148,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("folder", type=Path, help="an anticipation-pays results folder")
     ap.add_argument("--k", default="3,6", help="horizons (default %(default)s)")
-    ap.add_argument("--strategies", default=",".join(STRATEGIES), help="default: %(default)s")
+    ap.add_argument("--strategies", default="restarts,bounded,bounded-100", help="of: " + ", ".join(STRATEGIES) + " (default: %(default)s)")
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("-j", "--jobs", type=int, default=1)
     ap.add_argument("--out", type=Path, default=Path("benchmarks/results/joint_search.json"))
