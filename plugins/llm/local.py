@@ -587,7 +587,7 @@ class Scorer:
             except BaseException:
                 for job, _ in leading:  # the slot keeps what it held
                     self._lib.llama_memory_seq_rm(mem, job["slot"]["seq"], job["keep"], -1)
-                    job["slot"]["last"] = None
+                    job["slot"]["tokens"], job["slot"]["last"] = job["prefix"][:job["keep"]], None
                 raise
             finally:
                 for _, dst, _ in copies:
