@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import statistics
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -35,6 +34,8 @@ from pathlib import Path
 from aa_framework.model import PlanStep, State
 from aa_framework.registry import registry
 from aa_framework.simulation import World
+
+from joint_optimal import lower_bound  # benchmarks/joint_optimal.py (this script's folder is on the path)
 
 # name -> fast-downward plugin options
 STRATEGIES: dict[str, dict] = {
@@ -48,11 +49,6 @@ STRATEGIES: dict[str, dict] = {
     "optimal-bjolp": {"config": "seq-opt-bjolp"},
     "optimal-ms": {"config": "seq-opt-merge-and-shrink"},
 }
-
-
-def lower_bound(log: str | None) -> float | None:
-    values = [float(v) for v in re.findall(r"f = (\d+(?:\.\d+)?)", log or "")]
-    return max(values) if values else None
 
 
 def parse_step(text: str) -> PlanStep:
