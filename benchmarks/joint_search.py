@@ -18,7 +18,14 @@ joint goal when it finishes, else the lower bound it had reached (the last ``f =
 log); the table then sets it beside the plan the act loop really ran for those tasks (the
 guard's winner, ``chosen``): how much cheaper any chunk planner could have made that call.
 
-Writes every run to benchmarks/results/joint_search.json.
+Other search families than the restarts' (FF and landmarks), for comparison: ``wlmcut-2``
+(weighted A* on LM-cut, w = 2), ``typed`` (type-based exploration on FF), ``eager-ff``, ``add``,
+``cg``, ``cea`` (weighted A* w = 5, 3, 2 on that heuristic, costs + 1):
+
+    .venv/bin/python benchmarks/joint_search.py DIR --k 6 --strategies restarts,typed,eager-ff,add,cg,cea \
+        --time-limit 15 -j 2 --out benchmarks/results/joint_search_heuristics.json
+
+Writes every run to benchmarks/results/joint_search.json (or ``--out``).
 """
 
 from __future__ import annotations
@@ -37,6 +44,19 @@ from aa_framework.simulation import World
 
 from joint_optimal import lower_bound  # benchmarks/joint_optimal.py (this script's folder is on the path)
 
+
+def _phases(h: str, kind: str = "lazy_wastar") -> str:
+    """Weighted A* w = 5, 3, 2 (2 s each, FD's iterated search) on one heuristic, costs + 1."""
+    ph = ",".join(f"{kind}([h],preferred=[h],w={w},max_time=2)" for w in (5, 3, 2))
+    return f"let(h,eval_modify_costs({h}(),cost_type=plusone),iterated([{ph}],pass_bound=false,repeat_last=false))"
+
+
+# greedy search with type-based exploration (Xie et al.), then wA* w = 3 with it, on FF, costs + 1
+_TYPED = ("let(h,eval_modify_costs(ff(),cost_type=plusone),iterated(["
+          "eager(alt([single(h),single(h,pref_only=true),type_based([h,g()])]),preferred=[h],max_time=3),"
+          "eager(alt([tiebreaking([sum([g(),weight(h,3)]),h]),type_based([h,g()])]),preferred=[h],reopen_closed=true,max_time=3)"
+          "],pass_bound=false,repeat_last=false))")
+
 # name -> fast-downward plugin options
 STRATEGIES: dict[str, dict] = {
     "restarts": {"config": "wastar-restarts"},
@@ -45,6 +65,12 @@ STRATEGIES: dict[str, dict] = {
     "phase-2s": {"config": "wastar-restarts", "phase_time": 2},
     "phase-3s": {"config": "wastar-restarts", "phase_time": 3},
     "restarts-300": {"config": "wastar-restarts", "phases": 300},
+    "wlmcut-2": {"search": "eager_wastar([lmcut()],w=2)"},
+    "typed": {"search": _TYPED},
+    "eager-ff": {"search": _phases("ff", "eager_wastar")},
+    "add": {"search": _phases("add")},
+    "cg": {"search": _phases("cg")},
+    "cea": {"search": _phases("cea")},
     "optimal": {"config": "seq-opt-lmcut"},
     "optimal-bjolp": {"config": "seq-opt-bjolp"},
     "optimal-ms": {"config": "seq-opt-merge-and-shrink"},
