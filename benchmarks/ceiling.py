@@ -11,6 +11,15 @@ given configuration (default: its default strategy) and time limit (default 300 
 every run to benchmarks/results/ceiling.json and prints a Markdown table: per seed, the myopic
 day, the anticipating days (one column per horizon), the whole-day plan, and their ratios to
 the myopic day.
+
+``--guard`` plans each whole day through the act loop instead: the anticipating episode of
+the results folder's config with the oracle anticipating the whole rest of the day at the
+first call (a horizon as long as the day), the guarded joint plan (``episode.guard``: the
+tasks one by one, in groups, by activity, and the joint search, the cheapest of them runs)
+and ``--time-limit`` for the call. The planner alone is often lost on 12 to 19 tasks; the
+guard's other candidates stand in for it (docs/episodes.md, "the whole day anticipated").
+
+    .venv/bin/python benchmarks/ceiling.py runs/anticipation-pays --guard -j 2   # 300 s a call, 20 minutes for ten days
 """
 
 from __future__ import annotations
@@ -20,7 +29,7 @@ import json
 import statistics
 import time
 from collections import defaultdict
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
 
 from aa_framework.config import load_config
@@ -30,10 +39,11 @@ from aa_framework.registry import registry
 SHIPPED = {"planner.config": "wastar-restarts", "episode.guard": True}  # configs/default.yaml's
 
 
-def episodes(folder: Path) -> tuple[dict, dict, dict]:
-    """(myopic seconds per seed, anticipating seconds per (horizon, seed), the routine per seed),
-    of the results whose sweep cell agrees with :data:`SHIPPED` where it sets those keys."""
-    myopic, anticipating, routines = {}, defaultdict(dict), {}
+def episodes(folder: Path) -> tuple[dict, dict, dict, dict]:
+    """(myopic seconds per seed, anticipating seconds per (horizon, seed), the routine per seed,
+    the routine, history and episode seed per seed), of the results whose sweep cell agrees
+    with :data:`SHIPPED` where it sets those keys."""
+    myopic, anticipating, routines, records = {}, defaultdict(dict), {}, {}
     for line in (folder / "results.jsonl").read_text().splitlines():
         try:
             r = json.loads(line)
@@ -46,28 +56,55 @@ def episodes(folder: Path) -> tuple[dict, dict, dict]:
         seed = r["cell"].get("routine.seed", r.get("seed"))
         k = r["anticipating"]["horizon"]
         routines[seed] = r["routine"]
+        records[seed] = {"routine": r["routine"], "history": r["history"], "seed": r.get("seed", 0)}
         anticipating[k][seed] = r["anticipating"]["execution_time"]
         if r.get("myopic"):
             myopic[seed] = r["myopic"]["execution_time"]
-    return myopic, dict(anticipating), routines
+    return myopic, dict(anticipating), routines, records
+
+
+def guarded_day(config_file: str, record: dict, time_limit: float) -> dict:
+    """The anticipating episode of ``record``'s day with the oracle anticipating all of it at
+    the first call, guarded, ``time_limit`` seconds for a call (one process per day)."""
+    from aa_framework.api import config
+    from aa_framework.episode import run_episode
+    from aa_framework.setup import setup_of
+
+    overrides = [f"anticipator.horizon={len(record['routine'])}", f"planner.time_limit={time_limit:g}",
+                 "anticipator.plugin=oracle", "episode.guard=true", "episode.strategy=chunk",
+                 "planner.config=wastar-restarts", "planner.time_limit_per_task=false"]
+    setup = setup_of(config(config_file, overrides))
+    out = run_episode(setup, record["routine"], record["history"], anticipate=True, seed=record["seed"])
+    first = out["plans"][0] if out["plans"] else {}
+    guard = first.get("guard") or {}
+    return {"whole_day": out["execution_time"] if out["status"] == "ok" else None, "status": out["status"],
+            "winner": guard.get("winner"), "joint": (guard.get("joint") or {}).get("cost"),
+            "planning": round(out["planning_time"], 1)}
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("results", type=Path, help="a results folder of an episodes sweep over routine.seed")
     ap.add_argument("--config", default=None, help="fast-downward configuration (default: the plugin's default)")
-    ap.add_argument("--time-limit", type=float, default=300.0)
+    ap.add_argument("--time-limit", type=float, default=300.0, help="seconds for a day's call (default %(default)s)")
     ap.add_argument("--phases", type=int, default=200, help="strategy phases (default %(default)s)")
     ap.add_argument("--phase-time", type=float, default=1.0, help="strategy CPU seconds per phase (default %(default)s)")
     ap.add_argument("-j", "--jobs", type=int, default=1, help="days planned at once (default %(default)s)")
+    ap.add_argument("--guard", action="store_true",
+                    help="plan each whole day through the act loop: the oracle anticipates all of it at the "
+                         "first call, and the guarded joint plan's cheapest candidate runs")
     ap.add_argument("--out", type=Path, default=Path("benchmarks/results/ceiling.json"))
     args = ap.parse_args(argv)
     cfg = load_config(args.results / "config.yaml") if (args.results / "config.yaml").is_file() else None
     reg = registry()
     domain = reg.build("domain", "household")
     scene = domain.scene(cfg.scene if cfg else "default")
-    myopic, anticipating, routines = episodes(args.results)
+    myopic, anticipating, routines, records = episodes(args.results)
     options = {"config": args.config} if args.config else {"phases": args.phases, "phase_time": args.phase_time}
+    if args.guard:
+        if not (args.results / "config.yaml").is_file():
+            ap.error(f"--guard needs the results folder's config.yaml ({args.results / 'config.yaml'} is missing)")
+        options = {"guard": True, "time_limit": args.time_limit}
 
     def whole_day(seed):
         planner = reg.build("planner", "fast-downward", options)
@@ -81,8 +118,22 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(row), flush=True)
         return row
 
-    with ThreadPoolExecutor(args.jobs) as pool:
-        rows = list(pool.map(whole_day, sorted(routines)))
+    def guarded(seed, pool):
+        t0 = time.monotonic()
+        got = pool.submit(guarded_day, str(args.results / "config.yaml"), records[seed], args.time_limit)
+        row = {"seed": seed, "tasks": len(routines[seed]), "myopic": myopic.get(seed),
+               "anticipating": {k: v.get(seed) for k, v in sorted(anticipating.items())},
+               **got.result(), "wall": None, "options": options}
+        row["wall"] = round(time.monotonic() - t0, 1)
+        print(json.dumps(row), flush=True)
+        return row
+
+    if args.guard:
+        with ProcessPoolExecutor(args.jobs) as procs, ThreadPoolExecutor(args.jobs) as pool:
+            rows = list(pool.map(lambda seed: guarded(seed, procs), sorted(routines)))
+    else:
+        with ThreadPoolExecutor(args.jobs) as pool:
+            rows = list(pool.map(whole_day, sorted(routines)))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(rows, indent=1))
     ks = sorted(anticipating)
