@@ -29,7 +29,7 @@ import json
 import statistics
 import time
 from collections import defaultdict
-from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 from aa_framework.config import load_config
@@ -39,11 +39,11 @@ from aa_framework.registry import registry
 SHIPPED = {"planner.config": "wastar-restarts", "episode.guard": True}  # configs/default.yaml's
 
 
-def episodes(folder: Path) -> tuple[dict, dict, dict, dict]:
-    """(myopic seconds per seed, anticipating seconds per (horizon, seed), the routine per seed,
-    the routine, history and episode seed per seed), of the results whose sweep cell agrees
-    with :data:`SHIPPED` where it sets those keys."""
-    myopic, anticipating, routines, records = {}, defaultdict(dict), {}, {}
+def episodes(folder: Path) -> tuple[dict, dict, dict]:
+    """(myopic seconds per seed, anticipating seconds per (horizon, seed), the day per seed: its
+    routine, history and episode seed), of the results whose sweep cell agrees with
+    :data:`SHIPPED` where it sets those keys."""
+    myopic, anticipating, days = {}, defaultdict(dict), {}
     for line in (folder / "results.jsonl").read_text().splitlines():
         try:
             r = json.loads(line)
@@ -55,31 +55,31 @@ def episodes(folder: Path) -> tuple[dict, dict, dict, dict]:
             continue
         seed = r["cell"].get("routine.seed", r.get("seed"))
         k = r["anticipating"]["horizon"]
-        routines[seed] = r["routine"]
-        records[seed] = {"routine": r["routine"], "history": r["history"], "seed": r.get("seed", 0)}
+        days[seed] = {"routine": r["routine"], "history": r["history"], "seed": r.get("seed", 0)}
         anticipating[k][seed] = r["anticipating"]["execution_time"]
         if r.get("myopic"):
             myopic[seed] = r["myopic"]["execution_time"]
-    return myopic, dict(anticipating), routines, records
+    return myopic, dict(anticipating), days
 
 
-def guarded_day(config_file: str, record: dict, time_limit: float) -> dict:
-    """The anticipating episode of ``record``'s day with the oracle anticipating all of it at
-    the first call, guarded, ``time_limit`` seconds for a call (one process per day)."""
+def guarded_day(config_file: str, day: dict, time_limit: float) -> dict:
+    """The anticipating episode of ``day`` with the oracle anticipating all of it at the first
+    call, guarded, ``time_limit`` seconds for a call (run in a process of its own)."""
     from aa_framework.api import config
     from aa_framework.episode import run_episode
     from aa_framework.setup import setup_of
 
-    overrides = [f"anticipator.horizon={len(record['routine'])}", f"planner.time_limit={time_limit:g}",
+    t0 = time.monotonic()
+    overrides = [f"anticipator.horizon={len(day['routine'])}", f"planner.time_limit={time_limit:g}",
                  "anticipator.plugin=oracle", "episode.guard=true", "episode.strategy=chunk",
                  "planner.config=wastar-restarts", "planner.time_limit_per_task=false"]
     setup = setup_of(config(config_file, overrides))
-    out = run_episode(setup, record["routine"], record["history"], anticipate=True, seed=record["seed"])
+    out = run_episode(setup, day["routine"], day["history"], anticipate=True, seed=day["seed"])
     first = out["plans"][0] if out["plans"] else {}
     guard = first.get("guard") or {}
     return {"whole_day": out["execution_time"] if out["status"] == "ok" else None, "status": out["status"],
             "winner": guard.get("winner"), "joint": (guard.get("joint") or {}).get("cost"),
-            "planning": round(out["planning_time"], 1)}
+            "planning": round(out["planning_time"], 1), "wall": round(time.monotonic() - t0, 1)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -99,41 +99,36 @@ def main(argv: list[str] | None = None) -> int:
     reg = registry()
     domain = reg.build("domain", "household")
     scene = domain.scene(cfg.scene if cfg else "default")
-    myopic, anticipating, routines, records = episodes(args.results)
+    myopic, anticipating, days = episodes(args.results)
     options = {"config": args.config} if args.config else {"phases": args.phases, "phase_time": args.phase_time}
     if args.guard:
-        if not (args.results / "config.yaml").is_file():
+        if cfg is None:
             ap.error(f"--guard needs the results folder's config.yaml ({args.results / 'config.yaml'} is missing)")
         options = {"guard": True, "time_limit": args.time_limit}
 
+    def row(seed, planned: dict) -> dict:
+        out = {"seed": seed, "tasks": len(days[seed]["routine"]), "myopic": myopic.get(seed),
+               "anticipating": {k: v.get(seed) for k, v in sorted(anticipating.items())}, **planned, "options": options}
+        print(json.dumps(out), flush=True)
+        return out
+
     def whole_day(seed):
         planner = reg.build("planner", "fast-downward", options)
-        problem = domain.problem(scene, scene.state(), domain.goal_of(routines[seed]), name=f"day-{seed}")
+        problem = domain.problem(scene, scene.state(), domain.goal_of(days[seed]["routine"]), name=f"day-{seed}")
         t0 = time.monotonic()
         result = planner.solve(problem, args.time_limit)
-        row = {"seed": seed, "tasks": len(routines[seed]), "myopic": myopic.get(seed),
-               "anticipating": {k: v.get(seed) for k, v in sorted(anticipating.items())},
-               "whole_day": result.cost, "status": result.status.value, "wall": round(time.monotonic() - t0, 1),
-               "message": result.message, "configuration": planner.configuration, "options": options}
-        print(json.dumps(row), flush=True)
-        return row
-
-    def guarded(seed, pool):
-        t0 = time.monotonic()
-        got = pool.submit(guarded_day, str(args.results / "config.yaml"), records[seed], args.time_limit)
-        row = {"seed": seed, "tasks": len(routines[seed]), "myopic": myopic.get(seed),
-               "anticipating": {k: v.get(seed) for k, v in sorted(anticipating.items())},
-               **got.result(), "wall": None, "options": options}
-        row["wall"] = round(time.monotonic() - t0, 1)
-        print(json.dumps(row), flush=True)
-        return row
+        return row(seed, {"whole_day": result.cost, "status": result.status.value,
+                          "wall": round(time.monotonic() - t0, 1), "message": result.message,
+                          "configuration": planner.configuration})
 
     if args.guard:
-        with ProcessPoolExecutor(args.jobs) as procs, ThreadPoolExecutor(args.jobs) as pool:
-            rows = list(pool.map(lambda seed: guarded(seed, procs), sorted(routines)))
+        with ProcessPoolExecutor(args.jobs) as procs:
+            running = {procs.submit(guarded_day, str(args.results / "config.yaml"), days[seed], args.time_limit): seed
+                       for seed in sorted(days)}
+            rows = sorted((row(running[f], f.result()) for f in as_completed(running)), key=lambda r: r["seed"])
     else:
         with ThreadPoolExecutor(args.jobs) as pool:
-            rows = list(pool.map(whole_day, sorted(routines)))
+            rows = list(pool.map(whole_day, sorted(days)))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(rows, indent=1))
     ks = sorted(anticipating)
