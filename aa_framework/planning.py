@@ -569,6 +569,19 @@ def tail(text: str, lines: int = 60) -> str:
     return "\n".join(text.strip().splitlines()[-lines:])
 
 
+_ERROR_WORDS = ("error", "exception", "unsupported", "not supported", "undefined", "failed", "cannot")
+
+
+def error_line(log: str, first: bool = False) -> str:
+    """What an engine's log says went wrong: its last line that names an error (``first``: its
+    first such line), else its last line; at most 300 characters."""
+    lines = [ln.strip() for ln in log.splitlines() if ln.strip()]
+    for ln in (lines if first else reversed(lines)):
+        if any(k in ln.lower() for k in _ERROR_WORDS):
+            return ln[:300]
+    return lines[-1][:300] if lines else "no output"
+
+
 # ----------------------------------------------------------------------------- results
 
 

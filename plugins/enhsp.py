@@ -23,7 +23,7 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from aa_framework import PlanningProblem, PlanResult, PlanStatus, hookimpl
-from aa_framework.planning import compile_soft_goals, finish, package_folder, parse_plan, run_engine
+from aa_framework.planning import compile_soft_goals, error_line, finish, package_folder, parse_plan, run_engine
 
 ENGINE = "enhsp"
 GRACE = 1.0
@@ -125,22 +125,13 @@ class Enhsp:
             note = f"{ENGINE} ({self.configuration}): problem unsolvable"
         else:
             status = PlanStatus.ERROR
-            note = f"{ENGINE} ({self.configuration}): exit status {rc}: {_last_error(run.log)}"
+            note = f"{ENGINE} ({self.configuration}): exit status {rc}: {error_line(run.log, first=True)}"
         result = finish(compiled, plans, status, engine=ENGINE, configuration=self.configuration,
                         planning_time=0.0, log=run.log, command=shown, message=note)
         result.planning_time = time.monotonic() - start
         if result.solved:
             result.log = None
         return result
-
-
-def _last_error(log: str) -> str:
-    lines = [ln.strip() for ln in log.splitlines() if ln.strip()]
-    for ln in lines:
-        low = ln.lower()
-        if any(k in low for k in ("error", "exception", "not supported", "unsupported", "failed")):
-            return ln[:300]
-    return lines[-1][:300] if lines else "no output"
 
 
 @hookimpl

@@ -47,7 +47,8 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from aa_framework import BadInput, PlanningProblem, PlanResult, PlanStatus, hookimpl
-from aa_framework.planning import EngineRun, compile_soft_goals, finish, limit_seconds, package_folder, parse_plan, run_engine
+from aa_framework.planning import (EngineRun, compile_soft_goals, error_line, finish, limit_seconds, package_folder,
+                                   parse_plan, run_engine)
 
 from .fast_downward_worker import GRACE, POOL, TRANSLATE_ARGS, Translation, WorkerGone, take_ahead, translate
 
@@ -416,7 +417,7 @@ class FastDownward:
         else:
             status = PlanStatus.ERROR
             why = _ERRORS.get(rc, f"exit status {rc}")
-            note = f"{name}: {why}: {_last_error(run.log)}"
+            note = f"{name}: {why}: {error_line(run.log)}"
         result = finish(compiled, plans, status, engine=ENGINE, configuration=self.configuration,
                         planning_time=0.0, log=run.log, command=shown, message=note)
         result.planning_time = time.monotonic() - start
@@ -515,14 +516,6 @@ def _plan_texts(folder: Path) -> list[str]:
         if "; cost =" in text:  # FD writes this trailer last: a plan cut off by a kill has none
             texts.append(text)
     return texts
-
-
-def _last_error(log: str) -> str:
-    lines = [ln.strip() for ln in log.splitlines() if ln.strip()]
-    for ln in reversed(lines):
-        if any(k in ln.lower() for k in ("error", "exception", "unsupported", "not supported", "undefined")):
-            return ln[:300]
-    return lines[-1][:300] if lines else "no output"
 
 
 @hookimpl
