@@ -25,6 +25,11 @@ Other search families than the restarts' (FF and landmarks), for comparison: ``w
     .venv/bin/python benchmarks/joint_search.py DIR --k 6 --strategies restarts,typed,eager-ff,add,cg,cea \
         --time-limit 15 -j 2 --out benchmarks/results/joint_search_heuristics.json
 
+LPG (the ``lpg`` planner, local search on planning graphs; seeds 1, 2, 3) beside the restarts:
+
+    .venv/bin/python benchmarks/joint_search.py DIR --k 6 --strategies restarts,lpg,lpg-2,lpg-3 --time-limit 10 \
+        --out benchmarks/results/joint_search_lpg.json
+
 Writes every run to benchmarks/results/joint_search.json (or ``--out``).
 """
 
@@ -57,7 +62,7 @@ _TYPED = ("let(h,eval_modify_costs(ff(),cost_type=plusone),iterated(["
           "eager(alt([tiebreaking([sum([g(),weight(h,3)]),h]),type_based([h,g()])]),preferred=[h],reopen_closed=true,max_time=3)"
           "],pass_bound=false,repeat_last=false))")
 
-# name -> fast-downward plugin options
+# name -> fast-downward plugin options (or another planner's: ``plugin``)
 STRATEGIES: dict[str, dict] = {
     "restarts": {"config": "wastar-restarts"},
     "bounded": {"config": "wastar-restarts", "bounded": True},
@@ -71,6 +76,9 @@ STRATEGIES: dict[str, dict] = {
     "add": {"search": _phases("add")},
     "cg": {"search": _phases("cg")},
     "cea": {"search": _phases("cea")},
+    "lpg": {"plugin": "lpg"},  # LPG-td (local search on planning graphs), seed 1
+    "lpg-2": {"plugin": "lpg", "seed": 2},
+    "lpg-3": {"plugin": "lpg", "seed": 3},
     "optimal": {"config": "seq-opt-lmcut"},
     "optimal-bjolp": {"config": "seq-opt-bjolp"},
     "optimal-ms": {"config": "seq-opt-merge-and-shrink"},
@@ -120,7 +128,8 @@ def problems(folder: Path, ks: set[int]) -> list[dict]:
 def run(name: str, prob: dict, limit: float) -> dict:
     domain = registry().build("domain", "household")
     scene = domain.scene("default")
-    planner = registry().build("planner", "fast-downward", STRATEGIES[name])
+    options = dict(STRATEGIES[name])
+    planner = registry().build("planner", options.pop("plugin", "fast-downward"), options)
     pp = domain.problem(scene, State(facts=prob["facts"]), domain.goal_of(prob["tasks"]))
     t0 = time.monotonic()
     r = planner.solve(pp, limit)

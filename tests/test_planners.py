@@ -1,4 +1,4 @@
-"""The planner plugins on real engines: Fast Downward (every configuration) and ENHSP, on the
+"""The planner plugins on real engines: Fast Downward (every configuration), ENHSP and LPG, on the
 household domain and on small odd-but-legal PDDL (tests/pddl). Every plan is replayed
 independently here, every failure status comes from a real case."""
 
@@ -156,6 +156,42 @@ def test_enhsp_odd_pddl(config, case):
         assert result.cost == pytest.approx(planner("fast-downward", config="seq-opt-lmcut").solve(problem, 10).cost)
 
 
+@pytest.mark.parametrize("case", list(ODD))
+def test_lpg_odd_pddl(case):
+    problem = pair(*ODD[case])
+    result = planner("lpg").solve(problem, 2)
+    assert_valid(problem, result)
+    assert result.engine == "lpg" and result.status == PlanStatus.SOLVED  # never proven optimal
+    optimum = planner("fast-downward", config="seq-opt-lmcut").solve(problem, 10)
+    assert result.cost >= optimum.cost - 1e-9
+
+
+@pytest.mark.slow
+def test_lpg_household_improves_on_its_first_plan_and_is_repeatable(household, household_optimum):
+    """Anytime: later plans are cheaper (the best is the result); the same seed, the same plans."""
+    tasks, problem = household_problem(household, 5, activity=1)
+    lpg = planner("lpg")
+    result = lpg.solve(problem, 4)
+    assert_valid(problem, result)
+    first = planner("lpg", solutions=1).solve(problem, 4)
+    assert_valid(problem, first)
+    assert len(lpg.last_run.arrivals) > 1 and result.cost < first.cost  # here its first plan costs twice as much
+    again = planner("lpg").solve(problem, 4)
+    assert again.cost == result.cost
+    problem, optimum = household_optimum
+    assert planner("lpg").solve(problem, 3).cost >= optimum.cost - 1e-9
+
+
+def test_lpg_timeout_and_unsolvable():
+    lpg = planner("lpg")
+    result = lpg.solve(pair("kitchen-domain", "kitchen-unsolvable"), 5)
+    assert result.status == PlanStatus.UNSOLVABLE and "lpg" in result.message and result.steps == []
+    result = lpg.solve(pair("kitchen-domain", "kitchen-hard"), 1)
+    assert result.solved and lpg.last_run.killed  # anytime: stopped at the limit with its plan
+    assert result.planning_time < 1 + 1.0 + 1.0
+    assert group_alive(lpg.last_run.pgid) == []
+
+
 def test_unified_planning_rejects_shared_names_by_default():
     """The reason for error_used_name = False: UP's default environment refuses this PDDL."""
     from unified_planning.environment import Environment
@@ -296,6 +332,8 @@ def test_options_are_checked():
         planner("fast-downward", config="lama-first", search="astar(blind())")
     with pytest.raises(PluginError, match="unknown option"):
         planner("enhsp", heuristics="hadd")
+    with pytest.raises(PluginError, match="solutions"):
+        planner("lpg", solutions=0)
 
 
 @pytest.mark.slow
