@@ -130,6 +130,14 @@ class EpisodeSection(Section):
         0.0, ge=0, le=600, description="Guard: seconds at most for making the tasks-one-by-one plan cheaper by "
         "replanning windows of it (aa_framework/improve.py), a candidate beside the joint plan (0: none)."
     )
+    portfolio: list[PluginSection] = Field(
+        default_factory=list, description="Guard: more planners for the joint goal, after the main planner's "
+        "joint search, one after another, portfolio_time seconds each (beyond the call's budget); each one's plan "
+        "is a candidate of its own, named by its plugin (e.g. [{plugin: lpg}], or [lpg])."
+    )
+    portfolio_time: float = Field(
+        10.0, gt=0, le=MAX_TIME_LIMIT, description="Guard: seconds for each planner of the portfolio, each joint call."
+    )
     guard_fallback: Literal["sequential", "current"] = Field(
         "current", description="What runs when the joint plan does not pay: the incumbent (the tasks one after "
         "another, as a chunk) or only the current task (the next task then plans afresh)."
@@ -143,6 +151,13 @@ class EpisodeSection(Section):
     )
     max_replans: int = Field(5, ge=0, le=MAX_REPLANS, description="Replans after execution failures, per task.")
     failure_probability: float = Field(0.0, ge=0, le=1, description="Chance that a step fails (noise).")
+
+    @model_validator(mode="after")
+    def _portfolio_guarded(self) -> "EpisodeSection":
+        if self.portfolio and not (self.guard and self.anticipated_goals == "hard"):
+            raise ValueError("episode.portfolio's plans are candidates of the guard: it needs guard: true and "
+                             "anticipated_goals: hard")
+        return self
 
 
 class ExperimentSection(Section):
@@ -305,6 +320,9 @@ def _normalise(data: dict) -> dict:
     for key in ("anticipator", "planner", "executor"):
         if isinstance(data.get(key), str):
             data[key] = {"plugin": data[key]}
+    ep = data.get("episode")
+    if isinstance(ep, dict) and isinstance(ep.get("portfolio"), list):  # [lpg] is [{plugin: lpg}]
+        data["episode"] = {**ep, "portfolio": [{"plugin": p} if isinstance(p, str) else p for p in ep["portfolio"]]}
     exp = data.get("experiment")
     if isinstance(exp, dict) and isinstance(exp.get("runner"), str):
         data["experiment"] = {**exp, "runner": {"plugin": exp["runner"]}}

@@ -208,9 +208,10 @@ class Episode:
 
     # ------------------------------------------------------------------ planning
     def solve(self, state: State, goals: list[str], soft_goals: list[SoftGoal], tasks: int,
-              bound: float | None = None, limit: float | None = None) -> PlanResult:
+              bound: float | None = None, limit: float | None = None, planner: tuple[str, Any] | None = None) -> PlanResult:
         """One planner call from ``state`` (counted, timed; single-task plans are reused within
-        the episode when the same problem comes again)."""
+        the episode when the same problem comes again). ``planner``: one of the portfolio's
+        (name, planner) instead of the config's planner."""
         t0 = _time.perf_counter()
         try:
             problem = self.setup.domain.problem(self.setup.scene, state, goals, soft_goals)
@@ -218,14 +219,15 @@ class Episode:
                 problem = problem.model_copy(update={"bound": bound})
             limit = self.setup.time_limit(tasks) if limit is None else limit
             key = (problem.problem, tuple(g.label for g in soft_goals), bound, limit)
-            if tasks == 1 and key in self._solved:
+            if planner is None and tasks == 1 and key in self._solved:
                 return self._solved[key].model_copy(update={"planning_time": 0.0})
             self.planner_calls += 1
-            result = self.setup.planner.solve(problem, limit)
-            if tasks == 1 and result.solved:
+            result = (planner[1] if planner else self.setup.planner).solve(problem, limit)
+            if planner is None and tasks == 1 and result.solved:
                 self._solved[key] = result
         except Exception as exc:
-            result = PlanResult(status="error", message=f"planner {self.cfg.planner.plugin} raised {_err(exc)}",
+            name = planner[0] if planner else self.cfg.planner.plugin
+            result = PlanResult(status="error", message=f"planner {name} raised {_err(exc)}",
                                 planning_time=_time.perf_counter() - t0)
         self.planning_time += result.planning_time
         return result
@@ -291,7 +293,11 @@ class Episode:
           its steps replanned (:func:`aa_framework.improve.improve`), so that a window across
           a task's end may merge two tasks' trips (:meth:`_merged`);
         - ``joint``: all the tasks planned as one joint goal, with the rest of the call's budget
-          and the cheapest of the incumbent, ``kept`` and ``merged`` as the problem's ``bound``.
+          and the cheapest of the incumbent, ``kept`` and ``merged`` as the problem's ``bound``;
+        - the portfolio's planners (``episode.portfolio``, none by default; e.g. ``lpg``, local
+          search): the same joint goal, ``episode.portfolio_time`` seconds each, one after
+          another after ``joint``; each a candidate named by its plugin (the main planner's plan
+          wins a tie).
 
         The plan kept is the one of highest expected gain over ``alone``: for a plan that does
         the current task and the anticipated tasks 1..j-1 at cost C, ``sum(p_i c_i) - (C - c_0)``,
@@ -417,6 +423,14 @@ class Episode:
         bound = min([seq_cost] + [c.cost for c in (kept, merged) if c is not None])
         joint = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=bound,
                            limit=max(budget - (_time.perf_counter() - t0), 0.25 * budget))
+        # the portfolio's planners on the same joint goal, portfolio_time seconds each
+        portfolio: dict[str, PlanResult] = {}
+        for name, planner in self.setup.portfolio:
+            if len(pieces) < n:
+                break
+            bound = min([bound] + [r.cost for r in (joint, *portfolio.values()) if r.solved])
+            portfolio[name] = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=bound,
+                                         limit=self.ep.portfolio_time, planner=(name, planner))
 
         def gain(cost: float, covered: int) -> float:
             return sum(p[i - 1] * costs[i] for i in range(1, covered)) - (cost - costs[0])
@@ -441,6 +455,9 @@ class Episode:
             options["merged"] = (gain(merged.cost, n), n, merged)
         if joint.solved:
             options["joint"] = (gain(joint.cost, n) if pieces else math.inf, n, joint)
+        for name, r in portfolio.items():
+            if r.solved:
+                options[name] = (gain(r.cost, n), n, r)
         record = {
             "sequential": sequential,
             **({"kept": {"cost": kept.cost, "length": kept.length}} if kept is not None else {}),
@@ -448,6 +465,8 @@ class Episode:
                if merged is not None else {}),
             "joint": {"status": joint.status.value, "cost": joint.cost, "planning_time": joint.planning_time,
                       "message": joint.message},
+            **({"portfolio": {name: {"status": r.status.value, "cost": r.cost, "planning_time": r.planning_time,
+                                     "message": r.message} for name, r in portfolio.items()}} if portfolio else {}),
             "grouped": {str(j): {"cost": b[0], "groups": b[2]} for j, b in enumerate(best) if j >= 1 and b is not None},
             **({"by_activity": {"order": by_activity[4], "cost": by_activity[0], "groups": by_activity[2],
                                 "orders_grouped": orders_grouped}}
@@ -461,7 +480,7 @@ class Episode:
             return None
         prefer = "sequential" if self.ep.guard_fallback == "sequential" and "sequential" in options else "alone"
         winner = prefer if prefer in options else next(iter(options))
-        doing_more = ("kept", "merged", "joint", "grouped", "by_activity")
+        doing_more = ("kept", "merged", "joint", "grouped", "by_activity", *portfolio)
         for name in doing_more:  # a plan that does more only when it strictly pays more
             if name in options and options[name][0] > options[winner][0]:
                 winner = name

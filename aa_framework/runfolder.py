@@ -247,7 +247,8 @@ def versions(setups: Iterable[Any]) -> dict[str, Any]:
     for setup in setups:
         for role, about in setup.plugins.items():
             out["plugins"][f"{role} {about['name']}"] = f"{about['distribution']} {about['version']}".strip()
-        for part in (setup.anticipator, setup.fallback, setup.planner, setup.executor, setup.domain):
+        portfolio = [planner for _, planner in getattr(setup, "portfolio", ())]
+        for part in (setup.anticipator, setup.fallback, setup.planner, *portfolio, setup.executor, setup.domain):
             fn = getattr(part, "versions", None)
             if not callable(fn):
                 continue

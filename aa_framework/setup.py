@@ -28,6 +28,7 @@ class Setup:
     planner: Any
     executor: Any
     plugins: dict[str, dict[str, str]] = field(default_factory=dict)
+    portfolio: list[tuple[str, Any]] = field(default_factory=list)  # episode.portfolio: (candidate name, planner)
 
     def time_limit(self, tasks: int) -> float:
         p = self.config.planner
@@ -106,6 +107,10 @@ def build(cfg: Config, reg: Registry | None = None) -> Setup:
     planner = build_plugin(cfg, reg, "planner", ("planner",), cfg.planner.plugin, cfg.planner.options, _core(cfg.planner))
     executor = build_plugin(cfg, reg, "executor", ("executor",), cfg.executor.plugin, cfg.executor.options,
                             _core(cfg.executor))
+    portfolio = []
+    for i, p in enumerate(cfg.episode.portfolio):  # named by plugin; a plugin listed again by its place too
+        name = p.plugin if p.plugin not in (n for n, _ in portfolio) else f"{p.plugin}-{i + 1}"
+        portfolio.append((name, build_plugin(cfg, reg, "planner", ("episode", "portfolio", i), p.plugin, p.options)))
     plugins = {
         "anticipator": _describe(reg, "anticipator", a.plugin),
         "planner": _describe(reg, "planner", cfg.planner.plugin),
@@ -115,7 +120,9 @@ def build(cfg: Config, reg: Registry | None = None) -> Setup:
         plugins["fallback"] = _describe(reg, "anticipator", a.fallback)
     dom = cfg.domain if isinstance(cfg.domain, str) else getattr(cfg.domain, "plugin", None)
     plugins["domain"] = _describe(reg, "domain", dom) if dom else {"name": domain.name, "distribution": "(files)", "version": ""}
-    return Setup(cfg, reg, domain, scene, library, anticipator, fallback, planner, executor, plugins)
+    for i, p in enumerate(cfg.episode.portfolio):
+        plugins[f"portfolio[{i}]"] = _describe(reg, "planner", p.plugin)
+    return Setup(cfg, reg, domain, scene, library, anticipator, fallback, planner, executor, plugins, portfolio)
 
 
 def _core(section: Any) -> list[str]:

@@ -24,6 +24,18 @@ def test_short_plugin_form():
     assert cfg.anticipator.plugin == "markov" and cfg.anticipator.horizon == 3
 
 
+def test_a_portfolio_is_planner_sections_and_needs_the_guard():
+    cfg = validate_config({"episode": {"portfolio": [{"plugin": "lpg", "seed": 2}, "lpg"]}})
+    assert [(p.plugin, p.options) for p in cfg.episode.portfolio] == [("lpg", {"seed": 2}), ("lpg", {})]
+    with pytest.raises(BadInput, match="needs guard: true"):
+        validate_config({"episode": {"guard": False, "portfolio": [{"plugin": "lpg"}]}})
+    from aa_framework.setup import build
+
+    setup = build(validate_config({"anticipator": "oracle", "episode": {"portfolio": [{"plugin": "lpg", "seed": 2}, "lpg"]}}))
+    assert [name for name, _ in setup.portfolio] == ["lpg", "lpg-2"]
+    assert [p.options.seed for _, p in setup.portfolio] == [2, 1]
+
+
 def test_set_overrides_any_key(tmp_path):
     path = tmp_path / "c.yaml"
     path.write_text("anticipator: {plugin: oracle, horizon: 2}\nplanner: fast-downward\n")

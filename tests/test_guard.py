@@ -88,6 +88,25 @@ def test_the_joint_plan_wins_when_it_is_cheaper():
 INTERLEAVED = ["get_vegetable", "collect_cleaning_supplies", "clean_vegetable"]
 
 
+def test_a_portfolio_planner_wins_where_the_main_planner_is_lost():
+    """lama-first plans the vegetable tasks jointly at 320 s (unit costs: the dear way); LPG,
+    in the portfolio, plans them at 100 s, cheaper than one by one (105 s): its plan runs. On
+    a tie the main planner's plan is kept."""
+    setup = household("lama-first", portfolio=[{"plugin": "lpg"}], portfolio_time=3)
+    record = run_episode(setup, DEARER_JOINTLY, [], anticipate=True, seed=1)
+    first, guard = record["plans"][0], record["plans"][0]["guard"]
+    assert guard["joint"]["cost"] > guard["sequential"]["cost"]
+    lpg = guard["portfolio"]["lpg"]
+    assert lpg["status"] == "solved" and lpg["cost"] < guard["sequential"]["cost"]
+    assert 3 <= lpg["planning_time"] < 3 + 2
+    assert guard["winner"] == "lpg" and first["tasks"] == DEARER_JOINTLY
+    assert record["execution_time"] == first["cost"] == lpg["cost"]
+    assert guard["gain"]["lpg"] == pytest.approx(guard["sequential"]["cost"] - lpg["cost"])
+    tie = run_episode(household("lama-cost-first", portfolio=[{"plugin": "lpg"}], portfolio_time=3),
+                      DEARER_JOINTLY, [], anticipate=True, seed=1)["plans"][0]["guard"]
+    assert tie["joint"]["cost"] == tie["portfolio"]["lpg"]["cost"] and tie["winner"] == "joint"
+
+
 def test_the_tasks_grouped_by_activity_win_when_the_day_interleaves_activities():
     setup = household("lama-cost-first", horizon=2)
     record = run_episode(setup, INTERLEAVED, [], anticipate=True, seed=1)
