@@ -426,14 +426,13 @@ class Episode:
         # the portfolio's planners on the same joint goal, portfolio_time seconds each
         portfolio: dict[str, PlanResult] = {}
         for name, planner in self.setup.portfolio:
-            if len(pieces) < n:
-                break
-            bound = min([bound] + [r.cost for r in (joint, *portfolio.values()) if r.solved])
-            portfolio[name] = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=bound,
+            known = [c for c in (bound, joint.cost, *(r.cost for r in portfolio.values())) if c is not None]
+            portfolio[name] = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=min(known, default=None),
                                          limit=self.ep.portfolio_time, planner=(name, planner))
 
         def gain(cost: float, covered: int) -> float:
-            return sum(p[i - 1] * costs[i] for i in range(1, covered)) - (cost - costs[0])
+            # tasks the incumbent could not plan (it stopped at the first that failed) are credited nothing
+            return sum(p[i - 1] * costs[i] for i in range(1, min(covered, len(costs)))) - (cost - costs[0])
 
         options: dict[str, tuple[float, int, PlanResult]] = {}  # name -> (gain, tasks covered, plan)
         if pieces:
@@ -457,7 +456,7 @@ class Episode:
             options["joint"] = (gain(joint.cost, n) if pieces else math.inf, n, joint)
         for name, r in portfolio.items():
             if r.solved:
-                options[name] = (gain(r.cost, n), n, r)
+                options[name] = (gain(r.cost, n) if pieces else math.inf, n, r)
         record = {
             "sequential": sequential,
             **({"kept": {"cost": kept.cost, "length": kept.length}} if kept is not None else {}),

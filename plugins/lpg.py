@@ -76,7 +76,7 @@ def _number(name: str) -> int:
 class Lpg:
     """LPG-td (bundled by up-lpg): local search on planning graphs, anytime on plan cost."""
 
-    FEATURES = {"STRIPS": True, "typing": True, "negative preconditions": True, "disjunctive preconditions": False,
+    FEATURES = {"STRIPS": True, "typing": True, "negative preconditions": True, "disjunctive preconditions": True,
                 "conditional effects": False, "action costs": True, "soft goals": True, "numeric fluents": True}
 
     class Options(BaseModel):
