@@ -296,6 +296,14 @@ def test_unsupported_feature_is_an_error_naming_the_engine():
     assert_valid(problem, planner("enhsp").solve(problem, 10))  # ENHSP plans numeric PDDL
 
 
+def test_lpg_refuses_conditional_effects_saying_so():
+    problem = pair("conditional-domain", "conditional-problem")
+    result = planner("lpg").solve(problem, 5)
+    assert result.status == PlanStatus.ERROR
+    assert result.message.startswith("lpg") and "conditional effects not supported" in result.message.lower()
+    assert_valid(problem, planner("fast-downward", config="lama-first").solve(problem, 10))  # FD plans them
+
+
 def test_java_missing_is_said_so():
     result = planner("enhsp", java="no-such-java-here").solve(pair("kitchen-domain", "kitchen-easy"), 10)
     assert result.status == PlanStatus.ERROR and "Java is missing" in result.message

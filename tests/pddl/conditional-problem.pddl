@@ -1,0 +1,3 @@
+(define (problem conditional-1) (:domain conditional)
+  (:init (plugged))
+  (:goal (lit)))
