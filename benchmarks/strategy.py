@@ -4,6 +4,8 @@ configurations, on PDDL it was tuned on and on PDDL it was not.
     .venv/bin/python benchmarks/strategy.py                       # household + EAI sample
     .venv/bin/python benchmarks/strategy.py --paper DIR           # + the paper's domain_wog/problem_wog
     .venv/bin/python benchmarks/strategy.py --eai-every 1 -j 2    # the whole EAI corpus
+    .venv/bin/python benchmarks/strategy.py --configs wastar-restarts,lama-first,seq-sat-lama-2011,lpg \
+        --time-limit 10 -j 2 --out benchmarks/results/strategy_lpg.json   # LPG beside them
 
 Problem sets:
 - ``household``: from the default scene's initial state, the first k + 1 tasks of the routine
@@ -56,21 +58,23 @@ def eai(every: int) -> list[tuple[str, Path, Path]]:
 
 
 def run(config: str, label: str, domain: Path, problem: Path, limit: float) -> dict:
-    planner = registry().build("planner", "fast-downward", {"config": config})
+    reg = registry()
+    planner = (reg.build("planner", config, {}) if config in reg.names("planner")  # another planner, e.g. lpg
+               else reg.build("planner", "fast-downward", {"config": config}))
     t0 = time.monotonic()
     r = planner.solve(load_problem(domain, problem), limit)
     return {"config": config, "problem": label, "status": r.status.value, "cost": r.cost, "length": r.length,
             "wall": round(time.monotonic() - t0, 2)}
 
 
-def table(name: str, rows: list[dict]) -> None:
+def table(name: str, rows: list[dict], configs: list[str]) -> None:
     problems = sorted({r["problem"] for r in rows})
     cost = {(r["config"], r["problem"]): r["cost"] for r in rows}
     print(f"\n### {name} ({len(problems)} problems)\n")
     print(f"| config | solved | cost / {REFERENCE} (both solved) | costlier than {REFERENCE} | "
           "unsolved where lama-first solved | median wall s | max wall s |")
     print("|---|---|---|---|---|---|---|")
-    for c in CONFIGS:
+    for c in configs:
         mine = [r for r in rows if r["config"] == c]
         solved = [r for r in mine if r["cost"] is not None]
         pairs = [(cost[(c, p)], cost[(REFERENCE, p)]) for p in problems
@@ -90,8 +94,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--paper", type=Path, default=None, help="folder with domain_wog.pddl and problem_wog.pddl")
     ap.add_argument("--no-household", action="store_true")
     ap.add_argument("-j", "--jobs", type=int, default=1, help="runs at once (default %(default)s)")
+    ap.add_argument("--configs", default=",".join(CONFIGS),
+                    help="FD configurations, or other planners by name (lpg); default %(default)s")
     ap.add_argument("--out", type=Path, default=Path("benchmarks/results/strategy.json"))
     args = ap.parse_args(argv)
+    configs = args.configs.split(",")
     print(f"load average before: {os.getloadavg()}")
     with tempfile.TemporaryDirectory() as tmp:
         sets = {}
@@ -101,13 +108,13 @@ def main(argv: list[str] | None = None) -> int:
             sets["EAI"] = eai(args.eai_every)
         if args.paper:
             sets["paper"] = [("problem_wog", args.paper / "domain_wog.pddl", args.paper / "problem_wog.pddl")]
-        jobs = [(name, c, *spec) for name, specs in sets.items() for spec in specs for c in CONFIGS]
+        jobs = [(name, c, *spec) for name, specs in sets.items() for spec in specs for c in configs]
         with ThreadPoolExecutor(args.jobs) as pool:
             results = list(pool.map(lambda j: {"set": j[0], **run(j[1], j[2], j[3], j[4], args.time_limit)}, jobs))
     for r in results:
         print(json.dumps(r))
     for name in sets:
-        table(name, [r for r in results if r["set"] == name])
+        table(name, [r for r in results if r["set"] == name], configs)
     print(f"\nload average after: {os.getloadavg()}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=1))
