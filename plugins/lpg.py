@@ -7,13 +7,13 @@ with ``solutions: N`` it looks for up to N plans, each cheaper than the last, un
 limit (docs/performance.md, "LPG"). It minimises the problem's metric (the household's
 ``total-cost``).
 
-The static binary runs on the PDDL text in a temporary folder, with LPG's own CPU-time limit
-and the time limit enforced from outside too (the process group is killed at the limit once a
-plan is written, else at the limit plus a grace period). LPG's search is randomised; ``seed``
-fixes it, so the same problem gets the same plans on the same machine (how many it finds
-before the limit depends on the machine's speed). Every plan is replayed by
-:mod:`aa_framework.planning`, which recomputes its cost; an invalid plan is never a result
-(the next cheapest that is valid is taken, else an error).
+The static binary runs on the PDDL text in a temporary folder, with the time limit as LPG's
+own CPU-time limit (rounded up to a whole second), and enforced from outside too: the process
+group is killed at the limit plus a grace period. LPG's search is randomised; ``seed`` fixes
+it, so the same problem gets the same plans on the same machine whenever LPG gets its CPU
+seconds before the kill (how far it gets within them depends on the machine's speed). Every
+plan is replayed by :mod:`aa_framework.planning`, which recomputes its cost; an invalid plan is
+never a result (the next cheapest that is valid is taken, else an error).
 
 Options::
 
@@ -127,8 +127,7 @@ class Lpg:
             (folder / "domain.pddl").write_text(compiled.problem.domain)
             (folder / "problem.pddl").write_text(compiled.problem.problem)
             cmd = self.command(time_limit)
-            run = run_engine(cmd, folder, time_limit, grace=GRACE, watch="plan*.SOL",
-                             enough=lambda: any(folder.glob("plan*.SOL")))
+            run = run_engine(cmd, folder, time_limit, grace=GRACE, watch="plan*.SOL")
             self.last_run = run
             files = sorted(folder.glob("plan*.SOL"), key=lambda p: _number(p.name), reverse=True)
             texts = [p.read_text(errors="replace") for p in files]  # the best (the last written) first

@@ -187,7 +187,7 @@ def test_lpg_timeout_and_unsolvable():
     result = lpg.solve(pair("kitchen-domain", "kitchen-unsolvable"), 5)
     assert result.status == PlanStatus.UNSOLVABLE and "lpg" in result.message and result.steps == []
     result = lpg.solve(pair("kitchen-domain", "kitchen-hard"), 1)
-    assert result.solved and lpg.last_run.killed  # anytime: stopped at the limit with its plan
+    assert result.solved  # anytime: stopped at its CPU limit (or killed after the grace) with its best plan
     assert result.planning_time < 1 + 1.0 + 1.0
     assert group_alive(lpg.last_run.pgid) == []
 
