@@ -36,6 +36,17 @@ def completion(content: str, model: str = "scripted") -> dict:
     }
 
 
+class _Quiet(ThreadingHTTPServer):
+    """A client that hung up (a test's timeout, a cancelled call) is part of the script, not
+    an error to print in the middle of pytest's output."""
+
+    def handle_error(self, request, client_address):
+        import sys
+
+        if not isinstance(sys.exc_info()[1], ConnectionError):
+            super().handle_error(request, client_address)
+
+
 class ScriptedServer:
     def __init__(self, script: list[Reply] | Callable[[dict], Reply]):
         self.script = script
@@ -92,7 +103,7 @@ class ScriptedServer:
                     with server._lock:
                         server._active -= 1
 
-        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.httpd = _Quiet(("127.0.0.1", 0), Handler)
         self.httpd.daemon_threads = True
         self.port = self.httpd.server_address[1]
         self.url = f"http://127.0.0.1:{self.port}/v1"
