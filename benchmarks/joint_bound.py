@@ -23,26 +23,21 @@ import sys
 import time
 from pathlib import Path
 
-from aa_framework.model import PlanStep, State
+from aa_framework.model import State
 from aa_framework.registry import registry
 from aa_framework.simulation import World
 from aa_plugins.fast_downward import restarts
 
-
-def _step(text: str) -> PlanStep:
-    action, *args = text.strip("()").split()
-    return PlanStep(action=action, args=args)
+from joint_search import parse_step  # benchmarks/joint_search.py (this script's folder is on the path)
 
 
-def calls(folder: Path) -> list[dict]:
-    domain = registry().build("domain", "household")
-    scene = domain.scene("default")
+def calls(folder: Path, domain, scene) -> list[dict]:
     world = World(domain.pddl(), scene)
     out = []
     for line in (folder / "results.jsonl").open():
         r = json.loads(line)
         a = r.get("anticipating") or {}
-        ok = [_step(t["action"]) for t in a.get("trace", []) if t["ok"]]
+        ok = [parse_step(t["action"]) for t in a.get("trace", []) if t["ok"]]
         for i, p in enumerate(a.get("plans", [])):
             g = p.get("guard")
             if not g or g["sequential"]["cost"] is None or len(g["sequential"]["costs"]) < 2:
@@ -67,7 +62,7 @@ def main(argv: list[str]) -> int:
     domain = registry().build("domain", "household")
     scene = domain.scene("default")
     unbounded = registry().build("planner", "fast-downward", {"config": "wastar-restarts"})
-    for c in calls(folder):
+    for c in calls(folder, domain, scene):
         bound = math.ceil(c["pays_below"])
         search = re.sub(r"\)(?=,lazy_|\],pass_bound)", f",bound={bound})", restarts(32, 1.0))
         bounded = registry().build("planner", "fast-downward", {"search": search})

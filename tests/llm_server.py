@@ -15,6 +15,7 @@ count calls, see what was sent, and check that requests overlapped.
 from __future__ import annotations
 
 import json
+import sys
 import threading
 import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -41,8 +42,6 @@ class _Quiet(ThreadingHTTPServer):
     an error to print in the middle of pytest's output."""
 
     def handle_error(self, request, client_address):
-        import sys
-
         if not isinstance(sys.exc_info()[1], ConnectionError):
             super().handle_error(request, client_address)
 
