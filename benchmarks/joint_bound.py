@@ -16,8 +16,9 @@ Prints one line per call: the incumbent's cost, X, what the act loop's joint sea
 
 from __future__ import annotations
 
-import json
+import itertools
 import math
+import operator
 import re
 import sys
 import time
@@ -25,35 +26,22 @@ from pathlib import Path
 
 from aa_framework.model import State
 from aa_framework.registry import registry
-from aa_framework.simulation import World
 from aa_plugins.fast_downward import restarts
 
-from joint_search import parse_step  # benchmarks/joint_search.py (this script's folder is on the path)
+from joint_search import guarded_calls  # benchmarks/joint_search.py (this script's folder is on the path)
 
 
 def calls(folder: Path, domain, scene) -> list[dict]:
-    world = World(domain.pddl(), scene)
     out = []
-    for line in (folder / "results.jsonl").open():
-        r = json.loads(line)
-        a = r.get("anticipating") or {}
-        ok = [parse_step(t["action"]) for t in a.get("trace", []) if t["ok"]]
-        for i, p in enumerate(a.get("plans", [])):
-            g = p.get("guard")
-            if not g or g["sequential"]["cost"] is None or len(g["sequential"]["costs"]) < 2:
-                continue
-            costs, run, p_ok = g["sequential"]["costs"], 1.0, []
-            for c in g["confidence"]:
-                run *= c
-                p_ok.append(run)
-            saved = sum(p_ok[j - 1] * costs[j] for j in range(1, len(costs)))
-            best_other = max([v for k, v in g["gain"].items() if k != "joint"] + [0.0])
-            facts = scene.state().facts
-            if p["from_step"]:
-                facts = world.run(facts, ok[:p["from_step"]])[-1]
-            out.append({"label": f"{r['cell']} call {i} {p['task']}", "tasks": g["sequential"]["tasks"],
-                        "facts": facts, "pays_below": costs[0] + saved - best_other,
-                        "sequential": g["sequential"]["cost"], "joint": g["joint"], "winner": g.get("winner")})
+    for r, i, p, facts in guarded_calls(folder, domain, scene):
+        g = p["guard"]
+        costs = g["sequential"]["costs"]
+        p_ok = list(itertools.accumulate(g["confidence"], operator.mul))  # right up to task i
+        saved = sum(p_ok[j - 1] * costs[j] for j in range(1, len(costs)))
+        best_other = max([v for k, v in g["gain"].items() if k != "joint"] + [0.0])
+        out.append({"label": f"{r['cell']} call {i} {p['task']}", "tasks": g["sequential"]["tasks"],
+                    "facts": facts, "pays_below": costs[0] + saved - best_other,
+                    "sequential": g["sequential"]["cost"], "joint": g["joint"], "winner": g.get("winner")})
     return out
 
 

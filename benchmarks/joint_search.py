@@ -90,38 +90,46 @@ def parse_step(text: str) -> PlanStep:
     return PlanStep(action=action, args=args)
 
 
-def problems(folder: Path, ks: set[int]) -> list[dict]:
-    domain = registry().build("domain", "household")
-    rows = [json.loads(line) for line in (folder / "results.jsonl").open()]
-    out, seen = [], set()
-    for r in rows:
-        c = r["cell"]
-        if c.get("planner.config") != "wastar-restarts" or not c.get("episode.guard"):
+def guarded_calls(folder: Path, domain, scene, keep=lambda row: True):
+    """The guarded calls of a results folder's anticipating episodes whose tasks one by one
+    (the incumbent) planned at least two tasks: ``(row, call index, plan record, the state the
+    agent was in)``, that state replayed from the episode's trace; ``keep`` picks the rows."""
+    world = World(domain.pddl(), scene)
+    for line in (folder / "results.jsonl").open():
+        r = json.loads(line)
+        a = r.get("anticipating") or {}
+        if not a or not keep(r):
             continue
-        a = r["anticipating"]
-        if a["horizon"] not in ks:
-            continue
-        scene = domain.scene("default")
-        world = World(domain.pddl(), scene)
-        ok = [parse_step(t["action"]) for t in a["trace"] if t["ok"]]
-        for i, p in enumerate(a["plans"]):
+        ok = [parse_step(t["action"]) for t in a.get("trace", []) if t["ok"]]
+        for i, p in enumerate(a.get("plans", [])):
             g = p.get("guard")
             if not g or g["sequential"]["cost"] is None or len(g["sequential"]["costs"]) < 2:
                 continue
-            tasks = g["sequential"]["tasks"]
             facts = scene.state().facts
             if p["from_step"]:
                 facts = world.run(facts, ok[: p["from_step"]])[-1]
-            key = (facts, tuple(tasks))
-            if key in seen:
-                continue
-            seen.add(key)
-            grouped = g["grouped"].get(str(len(tasks)))
-            chosen = p["cost"] if p["tasks"] == tasks and p["status"].startswith("solved") else None
-            out.append({"label": f"seed {c['routine.seed']} k={a['horizon']} call {i}", "k": a["horizon"],
-                        "tasks": tasks, "facts": facts, "sequential": g["sequential"]["cost"],
-                        "grouped": grouped["cost"] if grouped else None, "shipped_joint": g["joint"]["cost"],
-                        "chosen": chosen, "winner": g.get("winner")})
+            yield r, i, p, facts
+
+
+def problems(folder: Path, ks: set[int]) -> list[dict]:
+    """The distinct joint problems of the shipped cell's guarded calls at the horizons ``ks``."""
+    domain = registry().build("domain", "household")
+    shipped = lambda r: (r["cell"].get("planner.config") == "wastar-restarts" and r["cell"].get("episode.guard")  # noqa: E731
+                         and r["anticipating"]["horizon"] in ks)
+    out, seen = [], set()
+    for r, i, p, facts in guarded_calls(folder, domain, domain.scene("default"), keep=shipped):
+        c, a, g = r["cell"], r["anticipating"], p["guard"]
+        tasks = g["sequential"]["tasks"]
+        key = (facts, tuple(tasks))
+        if key in seen:
+            continue
+        seen.add(key)
+        grouped = g["grouped"].get(str(len(tasks)))
+        chosen = p["cost"] if p["tasks"] == tasks and p["status"].startswith("solved") else None
+        out.append({"label": f"seed {c['routine.seed']} k={a['horizon']} call {i}", "k": a["horizon"],
+                    "tasks": tasks, "facts": facts, "sequential": g["sequential"]["cost"],
+                    "grouped": grouped["cost"] if grouped else None, "shipped_joint": g["joint"]["cost"],
+                    "chosen": chosen, "winner": g.get("winner")})
     return out
 
 

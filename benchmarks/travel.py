@@ -15,9 +15,10 @@ the same tasks one by one from the state each call began in (the guard's incumbe
 from __future__ import annotations
 
 import argparse
-import json
 from collections import Counter
 from pathlib import Path
+
+from pays import rows as trials  # benchmarks/pays.py (this script's folder is on the path)
 
 
 def kind(action: str) -> str:
@@ -57,11 +58,9 @@ def main(argv: list[str] | None = None) -> int:
     results = args.folder / "results.jsonl"
     if not results.is_file():
         raise SystemExit(f"error: no results.jsonl in {args.folder} (an `aa run` output folder of episodes)")
-    rows = [json.loads(line) for line in results.open()]
-    rows = [r for r in rows if r.get("anticipating") and r.get("myopic")
-            and (args.k is None or r["anticipating"]["horizon"] == args.k)]
+    rows = [r for r in trials(args.folder) if args.k is None or r["anticipating"]["horizon"] == args.k]
     if not rows:
-        raise SystemExit(f"error: no trials with both agents in {args.folder / 'results.jsonl'}")
+        raise SystemExit(f"error: no trials with both agents in {results}")
     head = "| seed | k | myopic: travel / hands / work (s) | anticipating: travel / hands / work (s) | travel saved | ratio |"
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
