@@ -110,7 +110,7 @@ def test_candidates_that_share_a_start_evaluate_it_once_and_score_as_alone():
 def test_many_requests_are_scored_together_and_answer_as_alone(tmp_path, monkeypatch):
     from aa_plugins.llm import local
 
-    llm = local_llm(tmp_path, cache=False)
+    llm = local_llm(tmp_path, cache=False, memo=False)  # the batch scores again what alone scored
     reqs = [repeating(n) for n in (1, 3, 5, 8)] + [repeating(2, horizon=0)]
     alone = [llm.anticipate(r) for r in reqs]
     decodes = []
@@ -159,6 +159,24 @@ def test_scores_are_cached_and_replayed(tmp_path):
     assert first.usage["cached_calls"] == 0 and again.usage["cached_calls"] == again.usage["calls"] == 3
     other = local_llm(tmp_path, normalise="sum").anticipate(repeating(2))  # the search differs, the scores not
     assert other.usage["cached_calls"] == 3
+
+
+@pytest.mark.slow
+@pytest.mark.local_llm
+@pytest.mark.skipif(not HAVE_LOCAL, reason="needs the [local] extra")
+@pytest.mark.parametrize("memo", [True, False])
+def test_the_next_anticipation_recalls_the_steps_the_last_one_scored(memo, tmp_path):
+    """Once the anticipated next task is observed, the next anticipation's first two steps are
+    the last one's second and third: with ``memo`` (the default) they come from memory,
+    nothing on disk (cache: false)."""
+    llm = local_llm(tmp_path, cache=False, memo=memo)
+    first = llm.anticipate(repeating(2))
+    assert first.tasks[0] == ROUTINE[2]  # the repeated routine's next task
+    again = llm.anticipate(repeating(3))
+    assert first.usage["cached_calls"] == 0 and not list(tmp_path.rglob("*.json"))
+    assert again.usage["calls"] == 3 and again.usage["cached_calls"] == (2 if memo else 0)
+    if memo:  # the same log-probabilities, so the same picks and probabilities
+        assert again.tasks[:2] == first.tasks[1:] and again.confidence[:2] == first.confidence[1:]
 
 
 @pytest.mark.slow

@@ -32,7 +32,9 @@ The whole story, one module per part:
    in ``Anticipation.hallucinated``, repeats counted. Output that cannot be used raises
    :class:`aa_framework.AnticipationFailed` and the pipeline asks its fallback.
 7. **The cache** (:mod:`.cache`) keeps every usable answer or score on disk, keyed by what
-   determines it (never the key); an entry of the wrong shape is fetched again.
+   determines it (never the key); an entry of the wrong shape is fetched again. Scores are
+   kept in memory too (``memo``): the next anticipation's first steps are often the last
+   one's later steps.
 8. **Calls** (:mod:`.calls`) back off and retry after 429, 5xx and lost connections, and
    ``timeout`` is a deadline for each call. Keys come from the environment only and are
    scrubbed from every error and answer.

@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import threading
 import time
+from collections import OrderedDict
 from typing import Any, Callable, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -26,6 +27,7 @@ from .prompts import TEMPLATES, LLMPrompts
 LOCAL_PREFIX = "local/"
 SCORE_VERSION = "score/1"  # part of the scoring cache key: change it when scoring changes
 MAX_RAW = 4000  # characters of the model's text kept in Anticipation.raw
+MEMO = 4096  # scoring steps kept in memory (``memo``)
 _setup_lock = threading.Lock()
 
 
@@ -81,6 +83,10 @@ class LLM:
         transient_retries: int = Field(4, ge=0, description="Retries after 429, 5xx, timeouts, lost connections.")
         backoff: float = Field(1.0, ge=0, description="First back-off in seconds; doubles each retry (max 30).")
         cache: bool = True
+        memo: bool = Field(
+            True, description="Scoring: a step asked again in this process (the next anticipation's first "
+            "steps are often the last one's later steps) is answered from memory, with cache: false too.",
+        )
         cache_dir: str | None = Field(None, description="Default: $AA_FRAMEWORK_CACHE/llm or ~/.cache/aa-framework/llm.")
         concurrency: int = Field(4, ge=1, description="Calls in flight in anticipate_many.")
         prompt_dir: str | None = Field(None, description="A folder of replacement templates (NAME.txt).")
@@ -111,6 +117,8 @@ class LLM:
         self.prompts = LLMPrompts(o.prompt_dir, {n: getattr(o, f"{n}_template") for n in TEMPLATES}, o.examples,
                                   examples_at=o.examples_at)
         self.cache = Cache((o.cache_dir or default_cache_dir()) if o.cache else None)
+        self._memo: OrderedDict[str, list[list[float]]] = OrderedDict()  # scoring: key -> log-probabilities
+        self._memo_lock = threading.Lock()  # anticipate_many's threads share it
         if o.api_key_env and not os.environ.get(o.api_key_env):
             raise BadInput(f"api_key_env names {o.api_key_env}, which is not set in the environment")
         self.caller = Caller(o)
@@ -280,10 +288,13 @@ class LLM:
         misses = []
         for j, (i, question) in enumerate(asked):
             counts[i]["steps"] += 1
-            hit = self.cache.get(keys[j], self._fits(len(question[2])))
+            hit = self._recall(keys[j])
+            if hit is None:
+                cached = self.cache.get(keys[j], self._fits(len(question[2])))
+                hit = self._remember(keys[j], cached["logprobs"]) if cached is not None else None
             if hit is not None:
                 counts[i]["cached"] += 1
-                out[j] = hit["logprobs"]
+                out[j] = hit
             else:
                 misses.append(j)
         if not misses:
@@ -299,7 +310,24 @@ class LLM:
             out[j] = lps
             if self._fits(len(question[2]))({"logprobs": lps}):
                 self.cache.put(keys[j], {"logprobs": lps})
+                self._remember(keys[j], lps)
         return out
+
+    def _recall(self, key: str) -> list[list[float]] | None:
+        with self._memo_lock:
+            if key in self._memo:
+                self._memo.move_to_end(key)
+                return self._memo[key]
+        return None
+
+    def _remember(self, key: str, logprobs: list[list[float]]) -> list[list[float]]:
+        """Keep a step's log-probabilities for this process (``memo``; the last MEMO steps)."""
+        if self.options.memo:
+            with self._memo_lock:
+                self._memo[key] = logprobs
+                if len(self._memo) > MEMO:
+                    self._memo.popitem(last=False)
+        return logprobs
 
     def _score_remote(self, prefix: str, text: str, continuations: list[str]) -> tuple[list[list[float]], int]:
         """One question over HTTP: each continuation's log-probabilities echoed by the server."""
