@@ -79,9 +79,11 @@ class LocalRunner:
                     yield result
         finally:
             # normal end: nothing pending. Ctrl-C, a consumer that stops early or a
-            # worker that died: drop what has not started, stop what is running.
-            for fut in pending:
-                fut.cancel()
+            # worker that died: stop what is running; the pool then fails what has not
+            # started. (Not Future.cancel() here: Python 3.11's pool, finding its workers
+            # gone, sets an exception on every pending future, a cancelled one raises
+            # InvalidStateError in its manager thread, and the pool's queues are then never
+            # closed, which can leave the interpreter waiting at exit.)
             if pending:
                 procs = [p for p in list((getattr(pool, "_processes", None) or {}).values()) if p.is_alive()]
                 for proc in procs:

@@ -140,6 +140,44 @@ def test_local_runner_yields_as_trials_finish():
     assert len(pids) == 2 and os.getpid() not in pids
 
 
+STOPPED_MAP = """
+import os, signal, sys, time
+from pathlib import Path
+sys.path.insert(0, {plugins!r})
+from local_runner import LocalRunner
+
+def hold(i):
+    Path(f"started-{{i}}").touch()
+    time.sleep(600)
+
+if __name__ == "__main__":
+    it = LocalRunner(LocalRunner.Options(workers=2)).map(hold, range(6))
+    def interrupt_once_both_run():
+        while len(list(Path(".").glob("started-*"))) < 2:
+            time.sleep(0.1)
+        os.kill(os.getpid(), signal.SIGINT)
+    import threading
+    threading.Thread(target=interrupt_once_both_run, daemon=True).start()
+    try:
+        list(it)
+    except KeyboardInterrupt:
+        print("interrupted", flush=True)
+"""
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_the_local_runners_workers_cleanly(tmp_path):
+    """Ctrl-C while both workers run a trial and four wait: the workers are stopped, the
+    waiting trials never start, and nothing is left to print a traceback or to hold the
+    interpreter at exit (Python 3.11's pool raised InvalidStateError in its manager thread
+    when the waiting futures had been cancelled first)."""
+    (tmp_path / "stopped.py").write_text(STOPPED_MAP.format(plugins=str(ROOT / "plugins")))
+    done = subprocess.run([sys.executable, "stopped.py"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and done.stdout.strip() == "interrupted", done.stderr[-3000:]
+    assert "Traceback" not in done.stderr and "InvalidStateError" not in done.stderr, done.stderr[-3000:]
+    assert sorted(p.name for p in tmp_path.glob("started-*")) == ["started-0", "started-1"]
+
+
 @pytest.mark.slow
 def test_anticipation_sweep_on_ray(tmp_path):
     ray = pytest.importorskip("ray", reason="the ray runner needs the [ray] extra (pip install 'aa-framework[ray]')")
@@ -310,10 +348,11 @@ def _lines(path: Path) -> int:
 @pytest.mark.slow
 @pytest.mark.parametrize("how", [
     "kill -9 the whole run",
-    # known defect, open: in the whole suite (twice on 2026-12-18, fresh clones) the run did not
-    # stop within 300 s of SIGINT; alone, and beside two CPU hogs, it stopped in seconds
-    pytest.param("ctrl-c with two workers", marks=pytest.mark.xfail(
-        reason="hangs after SIGINT when run in the whole suite (cause not found yet)", strict=False)),
+    # in the whole suite (twice on 2026-12-18, fresh clones) the run once did not stop within
+    # 300 s of SIGINT: the local runner cancelled the waiting futures before stopping the
+    # workers, and Python 3.11's pool then left its queues open (fixed 2026-12-21, see
+    # test_ctrl_c_stops_the_local_runners_workers_cleanly)
+    "ctrl-c with two workers",
     "sigterm with two workers",
 ])
 def test_a_killed_sweep_resumes_without_losing_or_repeating(tmp_path, how):
