@@ -11,7 +11,6 @@ from __future__ import annotations
 import os
 import threading
 import time
-from collections import OrderedDict
 from typing import Any, Callable, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -19,7 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from aa_framework import Anticipation, AnticipationFailed, AnticipationRequest, BadInput
 
 from . import generation, scoring
-from .cache import Cache, default_cache_dir
+from .cache import Cache, Memo, default_cache_dir
 from .calls import MAX_TEXT, Call, Caller, litellm_module
 from .parsing import Matched
 from .prompts import TEMPLATES, LLMPrompts
@@ -117,8 +116,7 @@ class LLM:
         self.prompts = LLMPrompts(o.prompt_dir, {n: getattr(o, f"{n}_template") for n in TEMPLATES}, o.examples,
                                   examples_at=o.examples_at)
         self.cache = Cache((o.cache_dir or default_cache_dir()) if o.cache else None)
-        self._memo: OrderedDict[str, list[list[float]]] = OrderedDict()  # scoring: key -> log-probabilities
-        self._memo_lock = threading.Lock()  # anticipate_many's threads share it
+        self.memo = Memo(MEMO if o.memo else 0)  # scoring: key -> the candidates' log-probabilities
         if o.api_key_env and not os.environ.get(o.api_key_env):
             raise BadInput(f"api_key_env names {o.api_key_env}, which is not set in the environment")
         self.caller = Caller(o)
@@ -288,10 +286,10 @@ class LLM:
         misses = []
         for j, (i, question) in enumerate(asked):
             counts[i]["steps"] += 1
-            hit = self._recall(keys[j])
-            if hit is None:
-                cached = self.cache.get(keys[j], self._fits(len(question[2])))
-                hit = self._remember(keys[j], cached["logprobs"]) if cached is not None else None
+            hit = self.memo.get(keys[j])
+            if hit is None and (cached := self.cache.get(keys[j], self._fits(len(question[2])))) is not None:
+                hit = cached["logprobs"]
+                self.memo.put(keys[j], hit)
             if hit is not None:
                 counts[i]["cached"] += 1
                 out[j] = hit
@@ -310,24 +308,8 @@ class LLM:
             out[j] = lps
             if self._fits(len(question[2]))({"logprobs": lps}):
                 self.cache.put(keys[j], {"logprobs": lps})
-                self._remember(keys[j], lps)
+                self.memo.put(keys[j], lps)
         return out
-
-    def _recall(self, key: str) -> list[list[float]] | None:
-        with self._memo_lock:
-            if key in self._memo:
-                self._memo.move_to_end(key)
-                return self._memo[key]
-        return None
-
-    def _remember(self, key: str, logprobs: list[list[float]]) -> list[list[float]]:
-        """Keep a step's log-probabilities for this process (``memo``; the last MEMO steps)."""
-        if self.options.memo:
-            with self._memo_lock:
-                self._memo[key] = logprobs
-                if len(self._memo) > MEMO:
-                    self._memo.popitem(last=False)
-        return logprobs
 
     def _score_remote(self, prefix: str, text: str, continuations: list[str]) -> tuple[list[list[float]], int]:
         """One question over HTTP: each continuation's log-probabilities echoed by the server."""

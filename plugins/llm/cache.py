@@ -5,7 +5,10 @@ An entry is written only once the answer was usable (it parsed into the asked sh
 an empty, oversized or garbage answer, or a call that failed, is asked again next time.
 On read, an entry is checked against the shape its reader expects (``check``); one that
 does not fit (hand-edited, truncated, from another version) is treated as absent, so the
-answer is fetched again and the entry replaced."""
+answer is fetched again and the entry replaced.
+
+:class:`Memo` keeps the last values in memory as well: the scoring mode's steps (option
+``memo``), which the next anticipation of a day often asks again."""
 
 from __future__ import annotations
 
@@ -13,6 +16,7 @@ import hashlib
 import json
 import os
 import threading
+from collections import OrderedDict
 from pathlib import Path
 from typing import Any, Callable
 
@@ -50,6 +54,31 @@ class Cache:
         tmp = path.with_suffix(f".{os.getpid()}.{threading.get_ident()}.tmp")
         tmp.write_text(json.dumps(value), "utf-8")
         os.replace(tmp, path)
+
+
+class Memo:
+    """The last ``size`` values in this process's memory, by key (0: none kept); the
+    threads of ``anticipate_many`` share it."""
+
+    def __init__(self, size: int):
+        self.size = size
+        self._values: OrderedDict[str, Any] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key: str) -> Any | None:
+        with self._lock:
+            if key not in self._values:
+                return None
+            self._values.move_to_end(key)
+            return self._values[key]
+
+    def put(self, key: str, value: Any) -> None:
+        if not self.size:
+            return
+        with self._lock:
+            self._values[key] = value
+            if len(self._values) > self.size:
+                self._values.popitem(last=False)
 
 
 def default_cache_dir() -> str:
