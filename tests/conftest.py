@@ -64,3 +64,13 @@ def pip_install(python: Path, package: Path) -> None:
         capture_output=True, text=True,
     )
     assert out.returncode == 0, out.stderr
+
+
+@pytest.fixture(autouse=True)
+def _forget_scored_steps():
+    """Each test starts with the llm anticipator's process-wide memory of scored steps
+    empty (``memo``), as a fresh `aa run` does: what a test counts is its own model calls."""
+    cache = sys.modules.get("aa_plugins.llm.cache")  # not loaded: nothing remembered
+    if cache is not None:
+        cache.SHARED.clear()
+    yield

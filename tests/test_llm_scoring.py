@@ -168,7 +168,8 @@ def test_scores_are_cached_and_replayed(tmp_path):
 def test_the_next_anticipation_recalls_the_steps_the_last_one_scored(memo, tmp_path):
     """Once the anticipated next task is observed, the next anticipation's first two steps are
     the last one's second and third: with ``memo`` (the default) they come from memory,
-    nothing on disk (cache: false)."""
+    nothing on disk (cache: false); the memory is the process's, so another anticipator
+    recalls them too."""
     llm = local_llm(tmp_path, cache=False, memo=memo)
     first = llm.anticipate(repeating(2))
     assert first.tasks[0] == ROUTINE[2]  # the repeated routine's next task
@@ -177,6 +178,11 @@ def test_the_next_anticipation_recalls_the_steps_the_last_one_scored(memo, tmp_p
     assert again.usage["calls"] == 3 and again.usage["cached_calls"] == (2 if memo else 0)
     if memo:  # the same log-probabilities, so the same picks and probabilities
         assert again.tasks[:2] == first.tasks[1:] and again.confidence[:2] == first.confidence[1:]
+    # Another anticipator of the process (a sweep's next trial builds its own) asked the same:
+    # with memo all of it from the memory the process shares, the same answer; without, the model.
+    other = local_llm(tmp_path, cache=False, memo=memo).anticipate(repeating(3))
+    assert other.usage["cached_calls"] == (3 if memo else 0)
+    assert other.tasks == again.tasks and other.confidence == again.confidence
 
 
 @pytest.mark.slow

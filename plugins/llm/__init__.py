@@ -33,8 +33,9 @@ The whole story, one module per part:
    :class:`aa_framework.AnticipationFailed` and the pipeline asks its fallback.
 7. **The cache** (:mod:`.cache`) keeps every usable answer or score on disk, keyed by what
    determines it (never the key); an entry of the wrong shape is fetched again. Scores are
-   kept in memory too (``memo``): the next anticipation's first steps are often the last
-   one's later steps.
+   kept in the process's memory too (``memo``), for every anticipator of the process: the
+   next anticipation's first steps are often the last one's later steps, and a sweep's
+   trials often ask the same prompt again.
 8. **Calls** (:mod:`.calls`) back off and retry after 429, 5xx and lost connections, and
    ``timeout`` is a deadline for each call. Keys come from the environment only and are
    scrubbed from every error and answer.

@@ -18,7 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from aa_framework import Anticipation, AnticipationFailed, AnticipationRequest, BadInput
 
 from . import generation, scoring
-from .cache import Cache, Memo, default_cache_dir
+from .cache import SHARED, Cache, Memo, default_cache_dir
 from .calls import MAX_TEXT, Call, Caller, litellm_module
 from .parsing import Matched
 from .prompts import TEMPLATES, LLMPrompts
@@ -26,7 +26,6 @@ from .prompts import TEMPLATES, LLMPrompts
 LOCAL_PREFIX = "local/"
 SCORE_VERSION = "score/1"  # part of the scoring cache key: change it when scoring changes
 MAX_RAW = 4000  # characters of the model's text kept in Anticipation.raw
-MEMO = 4096  # scoring steps kept in memory (``memo``)
 _setup_lock = threading.Lock()
 
 
@@ -84,7 +83,8 @@ class LLM:
         cache: bool = True
         memo: bool = Field(
             True, description="Scoring: a step asked again in this process (the next anticipation's first "
-            "steps are often the last one's later steps) is answered from memory, with cache: false too.",
+            "steps are often the last one's later steps; another trial's same prompt) is answered from memory, "
+            "with cache: false too.",
         )
         cache_dir: str | None = Field(None, description="Default: $AA_FRAMEWORK_CACHE/llm or ~/.cache/aa-framework/llm.")
         concurrency: int = Field(4, ge=1, description="Calls in flight in anticipate_many.")
@@ -116,7 +116,8 @@ class LLM:
         self.prompts = LLMPrompts(o.prompt_dir, {n: getattr(o, f"{n}_template") for n in TEMPLATES}, o.examples,
                                   examples_at=o.examples_at)
         self.cache = Cache((o.cache_dir or default_cache_dir()) if o.cache else None)
-        self.memo = Memo(MEMO if o.memo else 0)  # scoring: key -> the candidates' log-probabilities
+        # scoring: key -> the candidates' log-probabilities, one memory for every anticipator of the process
+        self.memo = SHARED if o.memo else Memo(0)
         if o.api_key_env and not os.environ.get(o.api_key_env):
             raise BadInput(f"api_key_env names {o.api_key_env}, which is not set in the environment")
         self.caller = Caller(o)

@@ -8,7 +8,10 @@ does not fit (hand-edited, truncated, from another version) is treated as absent
 answer is fetched again and the entry replaced.
 
 :class:`Memo` keeps the last values in memory as well: the scoring mode's steps (option
-``memo``), which the next anticipation of a day often asks again."""
+``memo``), which the next anticipation of a day often asks again, and which another trial of
+a sweep asks again when it holds the same prompt (:data:`SHARED`, one memory for the
+process: a sweep builds an anticipator per trial, and the key says all that determines
+the value)."""
 
 from __future__ import annotations
 
@@ -79,6 +82,14 @@ class Memo:
             self._values[key] = value
             if len(self._values) > self.size:
                 self._values.popitem(last=False)
+
+    def clear(self) -> None:
+        with self._lock:
+            self._values.clear()
+
+
+SHARED = Memo(4096)
+"""The process's memory of scoring steps (``memo``): the last 4096, for every anticipator."""
 
 
 def default_cache_dir() -> str:
