@@ -106,7 +106,8 @@ def replay(reg, domain, args) -> int:
     items = cases(domain, args.replay, args.seed, args.horizon)
     requests = [r for _, r in items]
     server = None
-    opts: dict = {"model": args.model, "concurrency": 8, **SETTINGS["order+examples"]}
+    # memo off: the second pass is timed reading the disk, not the process's memory of scored steps
+    opts: dict = {"model": args.model, "concurrency": 8, "memo": False, **SETTINGS["order+examples"]}
     if args.scripted:
         sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
         from llm_server import ScriptedServer
