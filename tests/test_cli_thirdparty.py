@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from conftest import make_venv, pip_install, run_aa
-from thirdparty.make import BROKEN, DUPLICATE, HELLO, write_package
+from thirdparty.make import BROKEN, DUPLICATE, HELLO, HELLO_DATA, write_package
 
 pytestmark = pytest.mark.slow  # builds virtual environments and installs packages into them
 
@@ -20,7 +20,7 @@ pytestmark = pytest.mark.slow  # builds virtual environments and installs packag
 def hello_env(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp("thirdparty")
     python = make_venv(root / "venv")
-    pip_install(python, write_package(root / "src", "aa-hello", "hello", "aa_hello", HELLO))
+    pip_install(python, write_package(root / "src", "aa-hello", "hello", "aa_hello", HELLO, HELLO_DATA))
     return python
 
 
@@ -29,7 +29,7 @@ def faulty_env(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp("faulty")
     python = make_venv(root / "venv")
     src = root / "src"
-    pip_install(python, write_package(src, "aa-hello", "hello", "aa_hello", HELLO))
+    pip_install(python, write_package(src, "aa-hello", "hello", "aa_hello", HELLO, HELLO_DATA))
     pip_install(python, write_package(src, "aa-broken", "broken", "aa_broken", BROKEN))
     pip_install(python, write_package(src, "aa-again", "again", "aa_again", DUPLICATE))
     return python
