@@ -26,14 +26,16 @@ import statistics
 import sys
 import tempfile
 import time
+from collections import Counter
 
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 
-from aa_framework import AnticipationFailed, AnticipationRequest  # noqa: E402
+from aa_framework import Anticipation, AnticipationFailed, AnticipationRequest  # noqa: E402
 from aa_framework.experiments import anticipation_case  # noqa: E402
 from aa_framework.metrics import anticipation_scores, mean_scores  # noqa: E402
 from aa_framework.registry import registry  # noqa: E402
+from aa_framework.routines import generate_routine  # noqa: E402
 
 SETTINGS = {
     "plain": {"constrain": "none", "examples": False},
@@ -175,6 +177,34 @@ def parse_sets(items: list[str]) -> dict:
     return out
 
 
+class Generator:
+    """The references of the routines mode: the best any anticipator can do in expectation,
+    knowing the paper's routine generator (not an anticipator a home has). The days it makes
+    (``samples`` seeds for each number of activities in ``activities``, far from the
+    benchmark's seeds; the real generator) are its prior; after today's tasks so far it
+    anticipates, at each position, the task most often there among the days that begin the
+    same way (the mode: what maximises the expected matches of ``next`` and ``all k``).
+    ``activities=[3]`` knows that today has three activities, as the benchmark's days do;
+    ``1..6`` does not."""
+
+    def __init__(self, library, activities: list[int], samples: int = 20_000):
+        self.days = Counter(tuple(generate_routine(library, activities=a, seed=10**6 + s))
+                            for a in activities for s in range(samples))
+
+    def anticipate(self, request: AnticipationRequest) -> Anticipation:
+        k, prefix, out = len(request.observed), tuple(request.observed), []
+        alike = [(day, n) for day, n in self.days.items() if day[:k] == prefix]
+        for i in range(request.horizon):
+            there = Counter()
+            for day, n in alike:
+                if k + i < len(day) and day[k + i] not in out:
+                    there[day[k + i]] += n
+            if not there:
+                break
+            out.append(there.most_common(1)[0][0])
+        return Anticipation(tasks=out)
+
+
 def routines(reg, domain, args) -> int:
     """Next-task accuracy over seeded days, as an episode asks: after each task of the day
     (routine {generator: paper, activities: 3}, seed s; two earlier days with history seed
@@ -182,18 +212,25 @@ def routines(reg, domain, args) -> int:
     ``--horizon`` (3) tasks and compare with what really comes next. ``next`` is the
     share of anticipations whose first task is the true next one; ``all k`` the share of
     positions i where the i-th anticipated task is the i-th true one (the episode's
-    ``anticipation_accuracy``)."""
+    ``anticipation_accuracy``). Beside the llm and markov, ``generator`` and ``generator-3``
+    (:class:`Generator`): what the days' information allows, knowing how they are made."""
     lib = domain.tasks()
     horizon = args.horizon or 3
     first, last = (int(x) for x in args.days.split("-"))
     setups = {"llm": {"model": args.model, "cache": args.cache, "examples": True, **parse_sets(args.set)}}
     if not args.no_markov:
         setups["markov"] = None
+    setups["generator"] = None  # knows the generator, not how many activities today has
+    setups["generator-3"] = None  # and that today has three
     print(f"days {args.days}, horizon {horizon}, llm options {setups['llm']}", file=sys.stderr)
     rows: dict[str, list] = {name: [] for name in setups}
     seconds: list[float] = []
     for name, opts in setups.items():
-        a = reg.build("anticipator", "llm", opts) if opts is not None else reg.build("anticipator", "markov", {})
+        count = len(lib.activities)
+        a = (reg.build("anticipator", "llm", opts) if opts is not None
+             else Generator(lib, list(range(1, count + 1))) if name == "generator"
+             else Generator(lib, [3]) if name == "generator-3"
+             else reg.build("anticipator", "markov", {}))
         for seed in range(first, last + 1):
             day = domain.routine(activities=3, seed=seed)
             history = domain.history(2, seed)
