@@ -165,6 +165,14 @@ if __name__ == "__main__":
 """
 
 
+def _as_in_a_terminal() -> None:
+    """In the child, before it runs: SIGINT back to its default action. A shell without job
+    control starts background commands (`make test &` in a script) with SIGINT ignored, and
+    Python then installs no KeyboardInterrupt handler: the Ctrl-C these tests send would be
+    lost (seen 2026-12-22: both Ctrl-C tests timed out in a suite started that way)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.slow
 def test_ctrl_c_stops_the_local_runners_workers_cleanly(tmp_path):
     """Ctrl-C while both workers run a trial and four wait: the workers are stopped, the
@@ -172,7 +180,8 @@ def test_ctrl_c_stops_the_local_runners_workers_cleanly(tmp_path):
     interpreter at exit (Python 3.11's pool raised InvalidStateError in its manager thread
     when the waiting futures had been cancelled first)."""
     (tmp_path / "stopped.py").write_text(STOPPED_MAP.format(plugins=str(ROOT / "plugins")))
-    done = subprocess.run([sys.executable, "stopped.py"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    done = subprocess.run([sys.executable, "stopped.py"], cwd=tmp_path, capture_output=True, text=True, timeout=300,
+                          preexec_fn=_as_in_a_terminal)
     assert done.returncode == 0 and done.stdout.strip() == "interrupted", done.stderr[-3000:]
     assert "Traceback" not in done.stderr and "InvalidStateError" not in done.stderr, done.stderr[-3000:]
     assert sorted(p.name for p in tmp_path.glob("started-*")) == ["started-0", "started-1"]
@@ -311,7 +320,7 @@ def _start(cfg: Path, *args: str, env: dict | None = None) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "aa_framework", "run", str(cfg), "-q", *args],
         cwd=ROOT, env={**os.environ, "CI": "1", "PYTHONFAULTHANDLER": "1", **(env or {})}, stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE, text=True, start_new_session=True,
+        stderr=subprocess.PIPE, text=True, start_new_session=True, preexec_fn=_as_in_a_terminal,
     )
 
 
