@@ -9,6 +9,7 @@ what the llm anticipator dropped (hallucinated names, repeats), how often it gav
 
     .venv/bin/python benchmarks/anticipation.py                       # local/smollm2, 30 prompts
     .venv/bin/python benchmarks/anticipation.py --episode                # latency per anticipation, one day
+    .venv/bin/python benchmarks/anticipation.py --routines --model local/gemma3   # accuracy over seeded days
     .venv/bin/python benchmarks/anticipation.py --model openai/gpt-4o --settings plain,order
     .venv/bin/python benchmarks/anticipation.py --replay 500 --scripted   # the cache-replay target
 
