@@ -218,20 +218,18 @@ def routines(reg, domain, args) -> int:
     lib = domain.tasks()
     horizon = args.horizon or 3
     first, last = (int(x) for x in args.days.split("-"))
-    setups = {"llm": {"model": args.model, "cache": args.cache, "examples": True, **parse_sets(args.set)}}
+    llm = {"model": args.model, "cache": args.cache, "examples": True, **parse_sets(args.set)}
+    setups = {"llm": lambda: reg.build("anticipator", "llm", llm)}  # name -> how to build it
     if not args.no_markov:
-        setups["markov"] = None
-    setups["generator"] = None  # knows the generator, not how many activities today has
-    setups["generator-3"] = None  # and that today has three
-    print(f"days {args.days}, horizon {horizon}, llm options {setups['llm']}", file=sys.stderr)
+        setups["markov"] = lambda: reg.build("anticipator", "markov", {})
+    # knows the generator, not how many activities today has; and that today has three
+    setups["generator"] = lambda: Generator(lib, list(range(1, len(lib.activities) + 1)))
+    setups["generator-3"] = lambda: Generator(lib, [3])
+    print(f"days {args.days}, horizon {horizon}, llm options {llm}", file=sys.stderr)
     rows: dict[str, list] = {name: [] for name in setups}
     seconds: list[float] = []
-    for name, opts in setups.items():
-        count = len(lib.activities)
-        a = (reg.build("anticipator", "llm", opts) if opts is not None
-             else Generator(lib, list(range(1, count + 1))) if name == "generator"
-             else Generator(lib, [3]) if name == "generator-3"
-             else reg.build("anticipator", "markov", {}))
+    for name, build in setups.items():
+        a = build()
         for seed in range(first, last + 1):
             day = domain.routine(activities=3, seed=seed)
             history = domain.history(2, seed)
@@ -240,7 +238,7 @@ def routines(reg, domain, args) -> int:
                 req = AnticipationRequest(observed=day[:k], horizon=horizon, tasks=lib, history=history, seed=seed * 1000 + k)
                 started = time.perf_counter()
                 got = a.anticipate(req).tasks
-                if opts is not None:
+                if name == "llm":
                     seconds.append(time.perf_counter() - started)
                 truth = day[k:k + horizon]
                 nxt += bool(got) and got[0] == truth[0]
