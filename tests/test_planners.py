@@ -168,7 +168,8 @@ def test_lpg_odd_pddl(case):
 
 @pytest.mark.slow
 def test_lpg_household_improves_on_its_first_plan_and_is_repeatable(household, household_optimum):
-    """Anytime: later plans are cheaper (the best is the result); the same seed, the same plans."""
+    """Anytime: later plans are cheaper (the best is the result); the same seed, the same plans
+    (counted in plans, not seconds: how many plans 4 CPU seconds find depends on the machine)."""
     tasks, problem = household_problem(household, 5, activity=1)
     lpg = planner("lpg")
     result = lpg.solve(problem, 4)
@@ -176,8 +177,9 @@ def test_lpg_household_improves_on_its_first_plan_and_is_repeatable(household, h
     first = planner("lpg", solutions=1).solve(problem, 4)
     assert_valid(problem, first)
     assert len(lpg.last_run.arrivals) > 1 and result.cost < first.cost  # here its first plan costs twice as much
-    again = planner("lpg").solve(problem, 4)
-    assert again.cost == result.cost
+    sixth, again = (planner("lpg", solutions=6).solve(problem, 30) for _ in range(2))
+    assert_valid(problem, sixth)
+    assert again.steps == sixth.steps and again.cost == sixth.cost < first.cost
     problem, optimum = household_optimum
     assert planner("lpg").solve(problem, 3).cost >= optimum.cost - 1e-9
 
