@@ -735,6 +735,12 @@ class Episode:
                     why = f"the plan ran but {self.state.missing(goal)} do not hold"
                 else:
                     why = res.error or "execution failed"
+                if self.state.holds(goal):
+                    # a step after this task's goal failed (a joint plan's work on anticipated
+                    # tasks): this task is done; those tasks are planned again when they come
+                    rec.setdefault("failures", []).append(f"after its goal held: {why}")
+                    rec["status"] = "done"
+                    return
                 if res.details.get("fault"):
                     rec["status"] = "failed"
                     rec["error"] = why

@@ -281,6 +281,23 @@ def test_max_replans_bounds_the_retries():
     assert record["execution_time"] > 0  # the failed attempts took time
 
 
+def test_a_task_whose_goal_holds_is_done_though_a_later_step_of_its_plan_failed():
+    """A chunk's joint plan reaches the current task's goal and goes on with the anticipated
+    tasks; a step failing there does not fail the current task (those tasks are planned
+    again when they come), and a task recorded failed is one whose goal did not hold."""
+    setup = make_setup(episode={"failure_probability": 0.25, "max_replans": 0, "guard": False})
+    record = run_episode(setup, ROUTINE, [], anticipate=True, seed=8)
+    states = check_consistent(setup, record)
+    late = [t for t in record["tasks"] if any(f.startswith("after its goal held: ") for f in t.get("failures", []))]
+    assert late and all(t["status"] == "done" for t in late), [(t["task"], t["status"]) for t in record["tasks"]]
+    for t in record["tasks"]:
+        if t["status"] != "failed":
+            continue
+        ran = [i for i, s in enumerate(record["trace"]) if s["start"] < t["end"]]
+        facts = states[ran[-1]] if ran else setup.scene.state().facts
+        assert not all(g in facts for g in t["goal"]), t["task"]
+
+
 class Raises:
     def execute(self, plan, state, env):
         raise RuntimeError("the robot's arm is disconnected")
