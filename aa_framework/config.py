@@ -95,11 +95,25 @@ class HistorySpec(Section):
 
 
 class Interruption(Section):
-    after_step: int = Field(ge=0, description="Interrupt once this many steps of the episode have run.")
+    after_step: int | None = Field(
+        None, ge=0, description="Interrupt once this many steps of the episode have run (each agent counts its "
+        "own: the anticipating and the myopic agent are interrupted at different points of the day)."
+    )
+    after_task: int | None = Field(
+        None, ge=0, description="Interrupt once this many of the day's tasks have come, before the next one: the "
+        "same point of the day for every agent (what a comparison with the myopic agent needs)."
+    )
     prompt: str = Field(description="What the person says.")
     tasks: list[str] | None = Field(
         None, description="The revised remaining tasks; None asks the anticipator to revise them."
     )
+
+    @model_validator(mode="after")
+    def _one_moment(self) -> "Interruption":
+        if (self.after_step is None) == (self.after_task is None):
+            raise ValueError("an interruption comes either after_step: N (steps run) or after_task: N (tasks "
+                             "come), one of the two")
+        return self
 
 
 class EpisodeSection(Section):
@@ -514,6 +528,8 @@ def config_error(exc: ValidationError, source: str | None, overrides=()) -> BadI
         msg += f" (and {more} more)"
     given = list(overrides)
     at = blame(given, loc) or (_blame_missing(given, loc) if err["type"] == "missing" else None)
+    if at is None and loc and isinstance(loc[-1], int):  # a list item as a whole: the --set that made it
+        at = _blame_missing(given, (*loc, None))
     return BadInput(msg, at or (where(source, loc) if source else None))
 
 

@@ -94,10 +94,11 @@ class Episode:
         self.mode = "anticipating" if self.horizon > 0 else "myopic"
         self.seed = seed
         self.progress = progress
-        self.pending_interruptions = sorted(
-            (i if isinstance(i, Interruption) else Interruption.model_validate(i) for i in interruptions),
-            key=lambda i: i.after_step,
-        )
+        given = [i if isinstance(i, Interruption) else Interruption.model_validate(i) for i in interruptions]
+        # after so many steps (each agent's own), or after so many of the day's tasks (the same
+        # point of the day for both agents); each kind in its order
+        self.pending_interruptions = sorted((i for i in given if i.after_step is not None), key=lambda i: i.after_step)
+        self.pending_at_tasks = sorted((i for i in given if i.after_task is not None), key=lambda i: i.after_task)
         self.state: State = setup.scene.state()
         self.time = 0.0
         self.steps = 0
@@ -628,7 +629,10 @@ class Episode:
                   remaining: list[str]) -> None:
         self._rest = None  # the routine changes: the last plan's rest was made for the old one
         rec: dict[str, Any] = {
-            "after_step": self.steps, "requested_after_step": intr.after_step, "time": self.time,
+            "after_step": self.steps, "after_task": len(self.tasks),
+            **({"requested_after_task": intr.after_task} if intr.after_task is not None
+               else {"requested_after_step": intr.after_step}),
+            "time": self.time,
             "prompt": intr.prompt, "task": current, "tasks_before": ([current] if current else []) + list(pending),
             "plan_before": remaining, "plan_after": None, "source": "given" if intr.tasks is not None else "anticipator",
         }
@@ -658,9 +662,12 @@ class Episode:
         self.total = len(self.tasks) + len(revised)
         self._after = rec
 
-    def _take_due(self) -> Interruption | None:
+    def _take_due(self, between_tasks: bool = False) -> Interruption | None:
         if self._due is None and self.pending_interruptions and self.pending_interruptions[0].after_step <= self.steps:
             self._due = self.pending_interruptions.pop(0)
+        if (self._due is None and between_tasks and self.pending_at_tasks
+                and self.pending_at_tasks[0].after_task <= len(self.tasks)):
+            self._due = self.pending_at_tasks.pop(0)
         due, self._due = self._due, None
         return due
 
@@ -671,7 +678,7 @@ class Episode:
         wall = _time.perf_counter()
         try:
             while True:
-                if (due := self._take_due()) is not None:
+                while (due := self._take_due(between_tasks=True)) is not None:
                     self.interrupt(due, observed, pending, None, [])
                 if not pending:
                     break
@@ -759,9 +766,11 @@ class Episode:
 
     # ------------------------------------------------------------------ the record
     def record(self, wall: float) -> dict[str, Any]:
-        for intr in self.pending_interruptions:
-            self.interruptions.append({"requested_after_step": intr.after_step, "prompt": intr.prompt,
-                                       "reached": False, "tasks": intr.tasks})
+        for intr in self.pending_interruptions + self.pending_at_tasks:
+            self.interruptions.append({
+                **({"requested_after_task": intr.after_task} if intr.after_task is not None
+                   else {"requested_after_step": intr.after_step}),
+                "prompt": intr.prompt, "reached": False, "tasks": intr.tasks})
         final = {t["task"]: self.state.holds(t["goal"]) for t in self.tasks}
         # a task cut short by an interruption is the revision's business, not a failure
         counted = [t for t in self.tasks if t["status"] != "interrupted"]

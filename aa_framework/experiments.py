@@ -378,6 +378,16 @@ def _ratio(a: dict, m: dict, key: str) -> float | None:
     return a[key] / m[key]
 
 
+def same_tasks(a: dict, m: dict) -> bool:
+    """Whether two episodes of a day were given the same tasks, and had the same ones cut short
+    by an interruption: only then are their times comparable. An interruption ``after_step``
+    comes at each agent's own step, so the two agents may not be (``after_task`` is the same
+    point of the day for both)."""
+    def tasks(e: dict) -> list[tuple[Any, bool]]:
+        return [(t.get("task"), t.get("status") == "interrupted") for t in e.get("tasks") or []]
+    return tasks(a) == tasks(m)
+
+
 def paired_ratios(records: list[dict]) -> list[dict]:
     """Each anticipating trial's execution time and plan length as fractions of its own
     myopic run: the record's ``myopic`` part, else the horizon-0 trial of the same
@@ -394,8 +404,8 @@ def paired_ratios(records: list[dict]) -> list[dict]:
             continue
         group = cell_name(r.get("cell", {}), [HORIZON_KEY])
         m = r.get("myopic") or myopic.get((group, r.get("repetition")))
-        if not m or a.get("status") != "ok" or m.get("status") != "ok":
-            continue  # a pair is compared only when both runs did every task
+        if not m or a.get("status") != "ok" or m.get("status") != "ok" or not same_tasks(a, m):
+            continue  # a pair is compared only when both runs did every task, and the same ones
         out.append({"group": group, "horizon": h, "repetition": r.get("repetition"),
                     "execution_time": _ratio(a, m, "execution_time"), "plan_length": _ratio(a, m, "plan_length")})
     return out

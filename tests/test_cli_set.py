@@ -114,7 +114,8 @@ def test_list_items_are_set_by_index(tmp_path):
     line = one_error(run_aa("validate", str(path), "--set", "interruptions.3.prompt=x"))
     assert "interruptions is a list of 1 item(s); '3' is no index of it" in line
     line = one_error(run_aa("validate", str(path), "--set", "interruptions.1.prompt=stop"))
-    assert line == "error: --set interruptions.1.prompt=stop: missing key 'interruptions.1.after_step'"
+    assert line == ("error: --set interruptions.1.prompt=stop: interruptions.1: an interruption comes either "
+                    "after_step: N (steps run) or after_task: N (tasks come), one of the two")
 
 
 def test_a_sweep_key_is_set_with_its_dots(default):

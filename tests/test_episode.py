@@ -206,6 +206,44 @@ def test_interruption_replans_for_the_revised_tasks():
     assert record["final_check"]["apple_back"] and record["final_check"]["shirt_to_bedroom"]
 
 
+def test_an_interruption_after_a_task_comes_at_the_same_point_of_the_day_for_both_agents(tmp_path):
+    """after_step counts each agent's own steps: the anticipating agent, ahead on its
+    anticipated tasks, is cut at another point of the day than the myopic one, and the two
+    then did different tasks: no ratio. after_task comes between the same two tasks of the
+    day for both, and their times compare."""
+    from aa_framework import api
+
+    revised = ["apple_back", "shirt_to_bedroom"]
+    config = {
+        "domain": {"path": str(WORLD)}, "routine": ROUTINE, "history": {"days": 0},
+        "anticipator": {"plugin": "oracle", "horizon": 3, "fallback": None},
+        "planner": {"plugin": "fast-downward", "config": "lama-first", "time_limit": 20},
+        "executor": {"plugin": "simulator"}, "compare": ["myopic"],
+        "experiment": {"sweep": {"interruptions": [
+            [{"after_step": 11, "prompt": "Guests are coming", "tasks": revised}],
+            [{"after_task": 3, "prompt": "Guests are coming", "tasks": revised}],
+        ]}},
+    }
+    outcome = api.run(config, output=tmp_path / "out")
+    assert (outcome.finished, outcome.failed) == (2, [])
+    by_step, by_task = api.load(tmp_path / "out").records
+    a, m = by_step["anticipating"], by_step["myopic"]
+    assert [t["task"] for t in a["tasks"]] != [t["task"] for t in m["tasks"]]
+    assert by_step["ratios"] == {"execution_time": None, "plan_length": None}
+    assert "not given the same tasks" in by_step["ratios_note"]
+    a, m = by_task["anticipating"], by_task["myopic"]
+    assert [t["task"] for t in a["tasks"]] == [t["task"] for t in m["tasks"]] == ROUTINE[:3] + revised
+    for e in (a, m):
+        (intr,) = e["interruptions"]
+        assert intr["after_task"] == intr["requested_after_task"] == 3 and intr["task"] is None
+        assert e["status"] == "ok" and e["final_check"]["apple_back"] and e["final_check"]["shirt_to_bedroom"]
+    assert by_task["ratios"]["execution_time"] == a["execution_time"] / m["execution_time"]
+    assert "ratios_note" not in by_task
+    rows = [r for r in outcome.summary["table"] if r["agent"] == "anticipating"]
+    assert [("after_step" in r["cell"], r["pairs"], r["ratio_to_myopic"]) for r in rows] == [
+        (True, 0, None), (False, 1, by_task["ratios"]["execution_time"])]
+
+
 def test_interruption_faults_are_recorded_and_the_run_goes_on(setup):
     routine = ["get_apple", "clean_apple"]
     record = run_episode(

@@ -83,10 +83,13 @@ def episode_lines(label: str, e: dict, steps: bool = False) -> list[str]:
                     lines.append(f"         {_s(s.get('start')):>5} s  {s.get('action')}  ({_s(s.get('duration'))} s)"
                                  + ("" if s.get("ok", True) else f"  FAILED: {s.get('error', '')}"))
     for x in e.get("interruptions") or []:
+        at_task = "requested_after_task" in x
         if x.get("reached") is False:
-            lines.append(f"  interruption after step {x.get('requested_after_step')} never came: {x.get('prompt')!r}")
+            when = f"task {x['requested_after_task']}" if at_task else f"step {x.get('requested_after_step')}"
+            lines.append(f"  interruption after {when} never came: {x.get('prompt')!r}")
             continue
-        lines.append(f"  interrupted after step {x.get('after_step')} (t={_s(x.get('time'))} s): {x.get('prompt')!r}")
+        when = f"task {x.get('after_task')}, step {x.get('after_step')}" if at_task else f"step {x.get('after_step')}"
+        lines.append(f"  interrupted after {when} (t={_s(x.get('time'))} s): {x.get('prompt')!r}")
         lines.append(f"      tasks before: {_short(x.get('tasks_before') or [])}")
         lines.append(f"      revised ({x.get('source')}): {_short(x.get('revised') or [])}; dropped: "
                      f"{', '.join(x.get('dropped') or []) or 'none'}")
@@ -163,6 +166,8 @@ def command(folder: Path, number: int, as_list: bool, steps: bool, picture: Path
         r = record["ratios"]
         click.echo(f"\nanticipating / myopic: execution time {_s(r.get('execution_time'), 3)}, "
                    f"plan length {_s(r.get('plan_length'), 3)}")
+    if record.get("ratios_note"):
+        click.echo(f"\n{record['ratios_note']}")
     if record.get("experiments"):
         click.echo("")
         for line in experiment_lines(record):
