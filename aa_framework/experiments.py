@@ -378,14 +378,21 @@ def _ratio(a: dict, m: dict, key: str) -> float | None:
     return a[key] / m[key]
 
 
-def same_tasks(a: dict, m: dict) -> bool:
-    """Whether two episodes of a day were given the same tasks, and had the same ones cut short
-    by an interruption: only then are their times comparable. An interruption ``after_step``
-    comes at each agent's own step, so the two agents may not be (``after_task`` is the same
-    point of the day for both)."""
+def not_comparable(a: dict, m: dict) -> str | None:
+    """Why the times of an anticipating and a myopic episode of a day do not compare, or None.
+    They compare when both did every task and were given the same tasks, with the same ones
+    cut short by an interruption. An interruption ``after_step`` comes at each agent's own
+    step, so the two may not be (``after_task`` is the same point of the day for both)."""
+    for name, e in (("anticipating", a), ("myopic", m)):
+        if e.get("status") != "ok":
+            return f"the {name} episode did not do every task (status {e.get('status')})"
+
     def tasks(e: dict) -> list[tuple[Any, bool]]:
         return [(t.get("task"), t.get("status") == "interrupted") for t in e.get("tasks") or []]
-    return tasks(a) == tasks(m)
+    if tasks(a) != tasks(m):
+        return ("the two agents were not given the same tasks (an interruption after_step comes at each "
+                "agent's own step; after_task is the same point of the day)")
+    return None
 
 
 def paired_ratios(records: list[dict]) -> list[dict]:
@@ -404,7 +411,7 @@ def paired_ratios(records: list[dict]) -> list[dict]:
             continue
         group = cell_name(r.get("cell", {}), [HORIZON_KEY])
         m = r.get("myopic") or myopic.get((group, r.get("repetition")))
-        if not m or a.get("status") != "ok" or m.get("status") != "ok" or not same_tasks(a, m):
+        if not m or not_comparable(a, m):
             continue  # a pair is compared only when both runs did every task, and the same ones
         out.append({"group": group, "horizon": h, "repetition": r.get("repetition"),
                     "execution_time": _ratio(a, m, "execution_time"), "plan_length": _ratio(a, m, "plan_length")})

@@ -159,13 +159,12 @@ def episode_trial(trial: Trial, progress: Callable | None = None) -> dict[str, A
         )
     if "anticipating" in out and "myopic" in out:
         a, m = out["anticipating"], out["myopic"]
-        same = experiments.same_tasks(a, m)
+        why = experiments.not_comparable(a, m)
         out["ratios"] = {
-            k: (a[k] / m[k] if m.get(k) and same else None) for k in ("execution_time", "plan_length") if k in a and k in m
+            k: (a[k] / m[k] if m.get(k) and not why else None) for k in ("execution_time", "plan_length") if k in a and k in m
         }
-        if not same:
-            out["ratios_note"] = ("no ratio: the two agents were not given the same tasks (an interruption "
-                                  "after_step comes at each agent's own step; after_task is the same point of the day)")
+        if why:
+            out["ratios_note"] = f"no ratio: {why}"
     out["status"] = "ok" if all(out[k].get("status") == "ok" for k in ("anticipating", "myopic") if k in out) else "failed"
     return out
 

@@ -244,6 +244,23 @@ def test_an_interruption_after_a_task_comes_at_the_same_point_of_the_day_for_bot
         (True, 0, None), (False, 1, by_task["ratios"]["execution_time"])]
 
 
+def test_a_day_that_an_agent_did_not_finish_has_no_ratio(tmp_path):
+    from aa_framework import api
+
+    config = {
+        "domain": {"path": str(WORLD)}, "routine": ROUTINE, "history": {"days": 0},
+        "anticipator": {"plugin": "oracle", "horizon": 3, "fallback": None},
+        "planner": {"plugin": "fast-downward", "config": "lama-first", "time_limit": 20},
+        "executor": {"plugin": "simulator"}, "compare": ["myopic"], "seed": 8,
+        "episode": {"failure_probability": 0.25, "max_replans": 0, "guard": False},
+    }
+    api.run(config, output=tmp_path / "out")
+    (record,) = api.load(tmp_path / "out").records
+    assert record["anticipating"]["status"] == "failed" and 0 < record["anticipating"]["tasks_done"] < len(ROUTINE)
+    assert record["ratios"] == {"execution_time": None, "plan_length": None}
+    assert record["ratios_note"] == "no ratio: the anticipating episode did not do every task (status failed)"
+
+
 def test_interruption_faults_are_recorded_and_the_run_goes_on(setup):
     routine = ["get_apple", "clean_apple"]
     record = run_episode(
