@@ -121,6 +121,7 @@ def _seeds(trial, per_trial: int) -> list[int]:
 def _answer_record(ans: Anticipation, fallback: str | None) -> dict[str, Any]:
     return {
         "predicted": list(ans.tasks),
+        **({"answered": list(ans.answered)} if ans.answered is not None else {}),
         "confidence": ans.confidence,
         "hallucinated": len(ans.hallucinated),
         "hallucinated_names": list(ans.hallucinated),
@@ -178,7 +179,10 @@ def anticipation_trial(trial, progress: Callable | None = None) -> dict[str, Any
     experiments = []
     for case, (ans, fallback) in zip(cases, ask(setup, requests)):
         case.update(_answer_record(ans, fallback))
-        case["scores"] = anticipation_scores(ans.tasks, case["truth"], lib.activities)
+        # the answer as given (an LLM's repeats, unknown names and tasks already seen kept), as
+        # markov's is: what the paper's incorrect and repeats count
+        given = ans.answered if ans.answered is not None else ans.tasks
+        case["scores"] = anticipation_scores(given, case["truth"], lib.activities)
         experiments.append(case)
     return {"experiments": experiments, "scores": mean_scores(e["scores"] for e in experiments), "status": "ok"}
 

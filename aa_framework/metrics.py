@@ -11,11 +11,13 @@ measures mean the same everywhere:
     (the paper's partial ordering count, a fraction once averaged over experiments), else 0.
 ``krcc``
     per activity, Kendall's tau (``scipy.stats.kendalltau``) between the anticipated and the
-    true order of the tasks present in both; 1 when one or none is; averaged over the
-    activities that have a true task.
+    true order of the tasks present in both; 1 when one or none is (so an empty answer has
+    ``poc`` and ``krcc`` 1: read them beside ``miss_ratio``); averaged over the activities
+    that have a true task.
 ``incorrect``
-    how many distinct anticipated tasks are not true tasks (hallucinations, tasks of other
-    activities, tasks already done today).
+    how many distinct anticipated tasks are not true tasks (names outside the library, tasks
+    of other activities, tasks already done today). Experiments score the answer as the
+    anticipator gave it (``Anticipation.answered`` when it has one), not the cleaned one.
 ``repeats``
     how many distinct tasks were anticipated twice or more.
 ``success``

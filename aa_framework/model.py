@@ -294,6 +294,11 @@ class Anticipation(Model):
     confidence: list[float] | None = None
     hallucinated: list[str] = Field(default_factory=list, description="Names outside the task library.")
     repeats: int = Field(0, description="Repeated or already observed tasks that were dropped.")
+    answered: list[str] | None = Field(
+        None, description="The answer as the model gave it, before it was cleaned (cut to the horizon): task ids "
+        "where a name was known, the name where not, repeats and tasks already seen kept; what the paper's "
+        "measures score. None: the same as tasks."
+    )
     fallback: str | None = Field(None, description="The plugin that answered instead, and why.")
     usage: dict[str, Any] = Field(default_factory=dict, description="Tokens, cost, latency, retries.")
     raw: str | None = Field(None, description="The model's raw text, when there was one.")

@@ -312,3 +312,53 @@ def test_provider_configs_build_the_default_pipeline(provider, monkeypatch):
     assert differs <= {"model", "api_base", "api_key_env", "api_version", "mode"}
     mine = cfg.model_dump(exclude={"anticipator", "output", "source"})
     assert mine == default.model_dump(exclude={"anticipator", "output", "source"})
+
+
+@pytest.mark.parametrize("activities", [1, 2, 3, 6])
+def test_the_worked_examples_of_table_i_never_hold_todays_answer(activities):
+    """The Table I protocol gives each chosen activity's first task; the two worked examples
+    are the same for every experiment, but that an example of today's very activities
+    (whose answer is today's) gives way to the next draw (and with all six activities
+    today there is none)."""
+    from aa_framework.experiments import anticipation_case
+    from aa_plugins.llm import worked_examples
+
+    lib = registry().build("domain", "household").tasks()
+    seen: dict[tuple, int] = {}
+    for seed in range(500):
+        case = anticipation_case(lib, activities, seed)
+        req = AnticipationRequest(observed=case["observed"], horizon=len(case["truth"]), tasks=lib, history=[])
+        examples = worked_examples(req)
+        assert len(examples) == (0 if activities == 6 else 2)
+        assert len({tuple(o) for o, _ in examples}) == len(examples)
+        for observed, answer in examples:
+            assert sorted(observed) != sorted(case["observed"]) and answer != case["truth"]
+            assert len(observed) == activities
+            seen[tuple(observed)] = seen.get(tuple(observed), 0) + 1
+    if activities < 6:  # two fixed examples, a third where one of them was today's
+        common = sorted(seen.values())[-2:]
+        assert len(seen) == 3 and min(common) > 250, seen
+
+
+def test_table_i_scores_the_answer_as_the_model_gave_it(tmp_path):
+    """The paper's Incorr. and Repeat count what the model said: a name outside the library
+    and a task said twice are scored (as markov's answers are), though the answer the
+    agent would act on drops them."""
+    from aa_framework import api
+
+    said = ["pizza_party", "iron_clothes", "iron_clothes"]
+    with ScriptedServer([reply(*said)]) as srv:
+        api.run({
+            "domain": "household", "history": {"days": 1, "seed": 1},
+            "anticipator": {"plugin": "llm", "model": "openai/scripted", "api_base": srv.url, "constrain": "none",
+                            "retries": 0, "backoff": 0.01, "cache": False},
+            "planner": {"plugin": "fast-downward"}, "executor": {"plugin": "simulator"},
+            "experiment": {"kind": "anticipation", "repetitions": 1, "options": {"per_trial": 1}},
+        }, output=tmp_path / "out")
+    (record,) = api.load(tmp_path / "out").records
+    (e,) = record["experiments"]
+    assert e["answered"] == said and e["predicted"] == ["iron_clothes"] and e["fallback"] is None
+    assert e["hallucinated_names"] == ["pizza_party"] and e["dropped_repeats"] == 1
+    assert e["scores"]["repeats"] == 1.0
+    assert e["scores"]["incorrect"] == 1.0 + ("iron_clothes" not in e["truth"])
+    assert e["scores"]["success"] == 0.0

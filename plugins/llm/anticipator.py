@@ -154,15 +154,16 @@ class LLM:
         messages = self.prompts.messages(request)
         if self.order and self._schema_ok():
             tasks, rejected = generation.stepwise(self, request, messages, stats)
-            matched = Matched(tasks=tasks, **rejected)
+            matched = Matched(tasks=tasks, **rejected)  # each step chose among the allowed: answered as tasks
         else:
             matched = generation.whole(self, request, messages, stats)
         usage = stats.usage()
         if matched.out_of_order:
             usage["out_of_order"] = len(matched.out_of_order)
         raw = "\n".join(stats.raw)
+        answered = matched.answered if matched.answered != matched.tasks else None
         return Anticipation(tasks=matched.tasks, hallucinated=matched.hallucinated, repeats=matched.repeats,
-                            usage=usage, raw=raw[:MAX_RAW] or None)
+                            answered=answered, usage=usage, raw=raw[:MAX_RAW] or None)
 
     def anticipate_many(self, requests: list[AnticipationRequest]) -> list[Anticipation | AnticipationFailed]:
         """Answer many requests with up to ``concurrency`` calls in flight, in order; a

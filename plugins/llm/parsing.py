@@ -97,6 +97,7 @@ class Matched(BaseModel):
     hallucinated: list[str] = Field(default_factory=list)
     repeats: int = 0
     out_of_order: list[str] = Field(default_factory=list)
+    answered: list[str] | None = None  # the names as given, mapped to ids where known (Anticipation.answered)
 
 
 def match(names: list[str], request: AnticipationRequest, order: bool, include_extra: bool,
@@ -104,8 +105,10 @@ def match(names: list[str], request: AnticipationRequest, order: bool, include_e
     """Map names onto the task library; drop and count what does not fit."""
     out = Matched()
     done = list(request.observed) + list(before or [])
+    out.answered = []
     for name in names:
         task = request.tasks.find(name)
+        out.answered.append(name if task is None else task.id)
         if task is None:
             out.hallucinated.append(name)
             continue

@@ -149,10 +149,13 @@ def example_days(request: AnticipationRequest, count: int = 2) -> list[tuple[lis
 def worked_examples(request: AnticipationRequest, count: int = 2) -> list[tuple[list[str], list[str]]]:
     """Two partial days and their expected continuations, shaped like ``request`` and
     seeded apart from any real day. When today's tasks are each the first task of its
-    activity (the paper's anticipation prompts), an example does the same for other
-    activities and expects their remaining tasks; otherwise it cuts a routine of the
-    domain's generator after as many tasks as were observed (falling back to the earlier
-    days). Answers are cut to the horizon."""
+    activity (the paper's anticipation prompts), an example does the same for as many
+    activities drawn with its own seed, and expects their remaining tasks: the same two
+    examples for every request, but that a draw of today's very activities (whose answer
+    is today's) is replaced by the next draw, so that no example holds today's answer (none
+    when today has every activity). Otherwise it cuts a routine of the domain's generator
+    after as many tasks as were observed (falling back to the earlier days). Answers are
+    cut to the horizon."""
     lib = request.tasks
     firsts = {ids[0]: name for name, ids in lib.activities.items() if ids}
     observed = list(request.observed)
@@ -160,8 +163,15 @@ def worked_examples(request: AnticipationRequest, count: int = 2) -> list[tuple[
     if observed and all(t in firsts for t in observed) and len(set(observed)) == len(observed):
         names = list(lib.activities)
         k = min(len(observed), len(names))
-        for i in range(count):
-            chosen = random.Random(900_001 + i).sample(names, k)
+        today = {firsts[t] for t in observed}
+        drawn: list[set[str]] = []
+        for seed in range(900_001, 900_001 + 64):
+            if len(out) == count:
+                break
+            chosen = random.Random(seed).sample(names, k)
+            if set(chosen) == today or set(chosen) in drawn:
+                continue
+            drawn.append(set(chosen))
             chosen.sort(key=lambda a: (-lib.priorities.get(a, 0.0), names.index(a)))
             rest = [t for a in chosen for t in lib.activities[a][1:]]
             out.append(([lib.activities[a][0] for a in chosen], rest[: request.horizon]))
