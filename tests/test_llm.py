@@ -362,3 +362,5 @@ def test_table_i_scores_the_answer_as_the_model_gave_it(tmp_path):
     assert e["scores"]["repeats"] == 1.0
     assert e["scores"]["incorrect"] == 1.0 + ("iron_clothes" not in e["truth"])
     assert e["scores"]["success"] == 0.0
+    from aa_framework.cli.show import experiment_lines
+    assert "      answered:  pizza_party, iron_clothes, iron_clothes (scored)" in experiment_lines(record)

@@ -109,6 +109,8 @@ def experiment_lines(record: dict) -> list[str]:
         lines.append(f"      truth:     {_short(x.get('truth') or [], 20)}")
         lines.append(f"      predicted: {_short(x.get('predicted') or [], 20)}"
                      + (f" (fell back to {x['fallback']})" if x.get("fallback") else ""))
+        if x.get("answered") is not None:  # what the model said, before it was cleaned: what was scored
+            lines.append(f"      answered:  {_short(x['answered'], 20)} (scored)")
         lines.append(f"      scores: {scores}" + (f"; success {x['success']}" if "success" in x else ""))
     return lines
 
