@@ -473,9 +473,11 @@ def blame(overrides: list[tuple[tuple[str, ...], str]], keys: tuple[Any, ...]) -
     return None
 
 
-def _blame_missing(overrides: list[tuple[tuple[str, ...], str]], keys: tuple[Any, ...]) -> str | None:
-    """A missing key is the fault of the ``--set`` that made its mapping (``interruptions.0.prompt``)."""
-    parent = tuple(str(k) for k in keys[:-1])
+def _blame_inside(overrides: list[tuple[tuple[str, ...], str]], keys: tuple[Any, ...]) -> str | None:
+    """``"--set TEXT"`` for the last ``--set`` that set a key inside the mapping at ``keys``
+    (the one that made it), else None: a key missing there (``interruptions.0.prompt`` set,
+    ``after_step`` missing) or a list item wrong as a whole is its fault."""
+    parent = tuple(str(k) for k in keys)
     for given, text in reversed(overrides):
         if len(given) > len(parent) and given[: len(parent)] == parent:
             return f"--set {text}"
@@ -527,9 +529,11 @@ def config_error(exc: ValidationError, source: str | None, overrides=()) -> BadI
     if more > 0:
         msg += f" (and {more} more)"
     given = list(overrides)
-    at = blame(given, loc) or (_blame_missing(given, loc) if err["type"] == "missing" else None)
-    if at is None and loc and isinstance(loc[-1], int):  # a list item as a whole: the --set that made it
-        at = _blame_missing(given, (*loc, None))
+    at = blame(given, loc)
+    if at is None and err["type"] == "missing":
+        at = _blame_inside(given, loc[:-1])
+    elif at is None and loc and isinstance(loc[-1], int):  # a list item as a whole
+        at = _blame_inside(given, loc)
     return BadInput(msg, at or (where(source, loc) if source else None))
 
 

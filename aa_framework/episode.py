@@ -629,10 +629,7 @@ class Episode:
                   remaining: list[str]) -> None:
         self._rest = None  # the routine changes: the last plan's rest was made for the old one
         rec: dict[str, Any] = {
-            "after_step": self.steps, "after_task": len(self.tasks),
-            **({"requested_after_task": intr.after_task} if intr.after_task is not None
-               else {"requested_after_step": intr.after_step}),
-            "time": self.time,
+            "after_step": self.steps, "after_task": len(self.tasks), **_requested(intr), "time": self.time,
             "prompt": intr.prompt, "task": current, "tasks_before": ([current] if current else []) + list(pending),
             "plan_before": remaining, "plan_after": None, "source": "given" if intr.tasks is not None else "anticipator",
         }
@@ -767,10 +764,8 @@ class Episode:
     # ------------------------------------------------------------------ the record
     def record(self, wall: float) -> dict[str, Any]:
         for intr in self.pending_interruptions + self.pending_at_tasks:
-            self.interruptions.append({
-                **({"requested_after_task": intr.after_task} if intr.after_task is not None
-                   else {"requested_after_step": intr.after_step}),
-                "prompt": intr.prompt, "reached": False, "tasks": intr.tasks})
+            self.interruptions.append({**_requested(intr), "prompt": intr.prompt, "reached": False,
+                                       "tasks": intr.tasks})
         final = {t["task"]: self.state.holds(t["goal"]) for t in self.tasks}
         # a task cut short by an interruption is the revision's business, not a failure
         counted = [t for t in self.tasks if t["status"] != "interrupted"]
@@ -818,6 +813,13 @@ class Episode:
             seen = [self.checked[a] for a in t["goal"] if a in self.checked]
             out[t["task"]] = all(seen) if seen else None
         return out
+
+
+def _requested(intr: Interruption) -> dict[str, int]:
+    """When an interruption asked to come, as its record says it."""
+    if intr.after_task is not None:
+        return {"requested_after_task": intr.after_task}
+    return {"requested_after_step": intr.after_step}
 
 
 def run_episode(setup, routine: list[str], history: list[list[str]], *, anticipate: bool, seed: int,

@@ -83,7 +83,7 @@ def whole(llm, request: AnticipationRequest, base: list[dict], stats: Stats) -> 
         else:
             m = match(names, request, llm.order, extra)
             m.tasks = m.tasks[: request.horizon]
-            m.answered = (m.answered or [])[: request.horizon]
+            m.answered = m.answered[: request.horizon] if m.answered is not None else None
             if m.tasks and not (llm.order and m.out_of_order and attempt < o.retries):
                 return m
             if m.tasks:
