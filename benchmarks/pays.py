@@ -2,7 +2,7 @@
 over routine seeds, per sweep cell without the seed: mean, the worst day, the days above 1.
 
     .venv/bin/aa run configs/anticipation-pays.yaml -j 2
-    .venv/bin/python benchmarks/pays.py runs/anticipation-pays [--per-day]
+    .venv/bin/python benchmarks/pays.py runs/anticipation-pays [--per-day] [--seeds 1-10]
 
 Each trial's ratio is against its own myopic run (same day, same planner); pairs where
 either agent failed a task are left out and counted. Distinct days: the paper's generator
@@ -31,13 +31,29 @@ def rows(folder: Path) -> list[dict]:
     return out
 
 
+def seeds(text: str) -> set[int]:
+    """``1-10`` or ``11,13,18`` (or both: ``1-3,7``) as a set of seeds."""
+    out: set[int] = set()
+    try:
+        for part in text.split(","):
+            lo, _, hi = part.strip().partition("-")
+            out.update(range(int(lo), int(hi or lo) + 1))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: seeds are like 1-10 or 11,13,18") from None
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("results", type=Path, help="a results folder of an episodes sweep with compare: [myopic]")
     ap.add_argument("--per-day", action="store_true", help="also print every day's ratio")
+    ap.add_argument("--seeds", type=seeds, help="only these routine seeds: 1-10, or 11,13,18 (a sweep over "
+                    "the tuning and the fresh days, read one set at a time)")
     args = ap.parse_args(argv)
     cells: dict[tuple, list[dict]] = defaultdict(list)
     for r in rows(args.results):
+        if args.seeds is not None and r["cell"].get("routine.seed") not in args.seeds:
+            continue
         key = tuple(sorted((k, v if not isinstance(v, (dict, list)) else json.dumps(v, sort_keys=True))
                            for k, v in r["cell"].items() if k != "routine.seed"))
         cells[key].append(r)
