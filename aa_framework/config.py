@@ -140,6 +140,11 @@ class EpisodeSection(Section):
         "first", description="Guard, by_activity: the consecutive groups with the activities in the order they "
         "first come, or in every order (at most three activities: six orders; more planning)."
     )
+    rolling: int = Field(
+        3, ge=0, le=16, description="Guard: also plan the tasks as a receding agent would within the call: each "
+        "task jointly with the next rolling - 1 (each window a planner call), carried out up to its goal; a "
+        "candidate for all of them when there are more than rolling (0: none; 1 would be the tasks one by one)."
+    )
     merge: float = Field(
         0.0, ge=0, le=600, description="Guard: seconds at most for making the tasks-one-by-one plan cheaper by "
         "replanning windows of it (aa_framework/improve.py), a candidate beside the joint plan (0: none)."
@@ -171,6 +176,9 @@ class EpisodeSection(Section):
         if self.portfolio and not (self.guard and self.anticipated_goals == "hard"):
             raise ValueError("episode.portfolio's plans are candidates of the guard: it needs guard: true and "
                              "anticipated_goals: hard")
+        if self.rolling == 1:
+            raise ValueError("episode.rolling: 1 plans each task alone, which is the incumbent (the tasks one by "
+                             "one); give 0 for no rolling candidate, or 2 and up for each task with the next ones")
         return self
 
 

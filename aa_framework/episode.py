@@ -290,11 +290,17 @@ class Episode:
           (it ran only up to the previous task's goal), when they still run from this state, then
           the tasks they do not do, one after another (:meth:`_kept`); without it a receding
           agent would throw away a good joint plan for a worse one at the next task;
+        - ``rolling`` (``episode.rolling`` tasks a window, 3 by default, off with 0; only when
+          there are more tasks than that): the tasks as a receding agent would do them, within
+          the call: each task planned jointly with the next few from the state the steps so far
+          leave, that plan carried out up to the task's goal (:meth:`_rolling`); each window a
+          planner call with the planner's time limit, not counted in the joint search's budget;
         - ``merged`` (``episode.merge`` seconds, off by default): the incumbent with windows of
           its steps replanned (:func:`aa_framework.improve.improve`), so that a window across
           a task's end may merge two tasks' trips (:meth:`_merged`);
         - ``joint``: all the tasks planned as one joint goal, with the rest of the call's budget
-          and the cheapest of the incumbent, ``kept`` and ``merged`` as the problem's ``bound``;
+          and the cheapest of the incumbent, ``kept``, ``rolling`` and ``merged`` as the
+          problem's ``bound``;
         - the portfolio's planners (``episode.portfolio``, none by default; e.g. ``lpg``, local
           search): the same joint goal, ``episode.portfolio_time`` seconds each, one after
           another after ``joint``; each a candidate named by its plugin (the main planner's plan
@@ -420,10 +426,15 @@ class Episode:
             for c in self._activities_whole(acts, plan_group, holds, until):
                 if by_activity is None or c[0] < by_activity[0]:
                     by_activity = c
+        # each task with the next few, as a receding agent would (each window a planner call of its own)
+        rolling_start = _time.perf_counter()
+        rolling = (self._rolling(tasks, plan_group, holds)  # a window of all the tasks would be the joint problem
+                   if len(pieces) == n and 1 < self.ep.rolling < n else None)
+        rolling_time = _time.perf_counter() - rolling_start  # beyond the call's budget
         # all the tasks jointly, with the rest of the budget
-        bound = min([seq_cost] + [c.cost for c in (kept, merged) if c is not None])
+        bound = min([seq_cost] + [c.cost for c in (kept, merged, rolling) if c is not None])
         joint = self.solve(self.state, self.setup.domain.goal_of(tasks), [], n, bound=bound,
-                           limit=max(budget - (_time.perf_counter() - t0), 0.25 * budget))
+                           limit=max(budget - (_time.perf_counter() - t0 - rolling_time), 0.25 * budget))
         # the portfolio's planners on the same joint goal, portfolio_time seconds each
         portfolio: dict[str, PlanResult] = {}
         for name, planner in self.setup.portfolio:
@@ -449,6 +460,8 @@ class Episode:
         if by_activity is not None and complete:
             options["by_activity"] = (gain(by_activity[0], n), n, PlanResult(status="solved", steps=by_activity[3],
                                                                               cost=by_activity[0]))
+        if rolling is not None:
+            options["rolling"] = (gain(rolling.cost, n), n, rolling)
         if kept is not None:
             options["kept"] = (gain(kept.cost, n), n, kept)
         if merged is not None:
@@ -461,6 +474,7 @@ class Episode:
         record = {
             "sequential": sequential,
             **({"kept": {"cost": kept.cost, "length": kept.length}} if kept is not None else {}),
+            **({"rolling": {"cost": rolling.cost, "length": rolling.length}} if rolling is not None else {}),
             **({"merged": {"cost": merged.cost, "length": merged.length, "planning_time": merged.planning_time}}
                if merged is not None else {}),
             "joint": {"status": joint.status.value, "cost": joint.cost, "planning_time": joint.planning_time,
@@ -480,7 +494,7 @@ class Episode:
             return None
         prefer = "sequential" if self.ep.guard_fallback == "sequential" and "sequential" in options else "alone"
         winner = prefer if prefer in options else next(iter(options))
-        doing_more = ("kept", "merged", "joint", "grouped", "by_activity", *portfolio)
+        doing_more = ("kept", "merged", "rolling", "joint", "grouped", "by_activity", *portfolio)
         for name in doing_more:  # a plan that does more only when it strictly pays more
             if name in options and options[name][0] > options[winner][0]:
                 winner = name
@@ -540,6 +554,34 @@ class Episode:
                 if holds(tasks, facts):
                     out.append((cost, facts, [len(g) for g in perm], steps, [t for g in perm for t in g]))
         return out
+
+    def _rolling(self, tasks: list[str], plan_group, holds) -> PlanResult | None:
+        """The tasks as a receding agent would do them within this call: each task planned
+        jointly with the next ``episode.rolling - 1`` from the state the steps so far leave,
+        that plan carried out up to the task's goal (a window that does not plan in time: the
+        task alone). The ``rolling`` candidate of :meth:`guarded`; None when a task does not
+        plan at all or the tasks' goals do not all hold at the end."""
+        facts, steps = self.state.facts, []
+        for i, t in enumerate(tasks):
+            if holds(tasks[:i + 1], facts):
+                continue
+            window = tasks[i:i + self.ep.rolling]
+            r = plan_group(facts, window)[0] if len(window) > 1 else None
+            if r is None:  # the window did not plan in time: the task alone
+                r, _ = plan_group(facts, [t])
+            if r is None:
+                return None
+            cut = self.world.first_achieving(facts, list(r.steps), self.goal(t))
+            if cut is None:
+                return None
+            part = list(r.steps)[:cut]
+            if part:
+                facts = self.world.run(facts, part)[-1]
+            steps += part
+        if not holds(tasks, facts):
+            return None
+        return PlanResult(status="solved", steps=steps, cost=sum(s.cost for s in steps),
+                          message=f"each task with the next {self.ep.rolling - 1}, up to its goal")
 
     def _kept(self, tasks: list[str], one_by_one, holds) -> PlanResult | None:
         """Receding: the last plan's steps not carried out, when they still run from this state

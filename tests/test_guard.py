@@ -11,6 +11,7 @@ import pytest
 from aa_framework import Anticipation
 from aa_framework.config import validate_config
 from aa_framework.episode import run_episode
+from aa_framework.errors import BadInput
 from aa_framework.setup import build
 
 pytestmark = pytest.mark.slow
@@ -131,6 +132,39 @@ def test_the_tasks_grouped_by_activity_win_when_the_day_interleaves_activities()
     off = run_episode(household("lama-cost-first", horizon=2, by_activity=False), INTERLEAVED, [], anticipate=True, seed=1)
     assert "by_activity" not in off["plans"][0]["guard"] and "by_activity" not in off["plans"][0]["guard"]["gain"]
     assert off["execution_time"] > record["execution_time"]
+
+
+# lama-cost-first: collect the dirty clothes, load the washer, take out the trash. Planned with
+# the next task in view, the clothes go to the basket and the washer on the way; one by one,
+# jointly (all three) and in groups the agent pays more.
+ROLLING = ["collect_dirty_clothes", "load_washing_machine", "take_out_trash"]
+
+
+def test_the_rolling_candidate_plans_each_task_with_the_next_as_a_receding_agent_would():
+    setup = household("lama-cost-first", horizon=2, rolling=2)
+    record = run_episode(setup, ROLLING, [], anticipate=True, seed=1)
+    myopic = run_episode(setup, ROLLING, [], anticipate=False, seed=1)
+    first, guard = record["plans"][0], record["plans"][0]["guard"]
+    assert guard["winner"] == "rolling" and first["tasks"] == ROLLING
+    others = [guard["sequential"]["cost"], guard["joint"]["cost"], guard["grouped"]["3"]["cost"]]
+    assert guard["rolling"]["cost"] < min(c for c in others if c is not None)
+    assert guard["gain"]["rolling"] == pytest.approx(guard["sequential"]["cost"] - guard["rolling"]["cost"])
+    assert first["message"] == "each task with the next 1, up to its goal"
+    assert [t["status"] for t in record["tasks"]] == ["done", "already-done", "already-done"]
+    assert record["execution_time"] == first["cost"] == guard["rolling"]["cost"] < myopic["execution_time"]
+    # off: no such candidate, and a dearer day; nor with a window as large as the call (the
+    # joint problem; the default, 3, here)
+    off = run_episode(household("lama-cost-first", horizon=2, rolling=0), ROLLING, [], anticipate=True, seed=1)
+    assert "rolling" not in off["plans"][0]["guard"] and "rolling" not in off["plans"][0]["guard"]["gain"]
+    assert off["execution_time"] > record["execution_time"]
+    whole = run_episode(household("lama-cost-first", horizon=2), ROLLING, [], anticipate=True, seed=1)
+    assert "rolling" not in whole["plans"][0]["guard"]
+    assert whole["execution_time"] == off["execution_time"]
+
+
+def test_a_rolling_window_of_one_is_refused():
+    with pytest.raises(BadInput, match="rolling: 1 plans each task alone"):
+        validate_config({"domain": "household", "episode": {"rolling": 1}})
 
 
 def test_the_merged_candidate_is_the_tasks_one_by_one_with_windows_replanned():
