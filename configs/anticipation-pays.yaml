@@ -10,8 +10,10 @@
 #       --set experiment.sweep.episode.guard=[true] -o runs/anticipation-pays-default   (the shipped cell)
 #   (the same with --set "experiment.sweep.episode.strategy=[chunk,receding]" -o runs/receding: the receding
 #   agent beside the chunk one, docs/episodes.md;
+#   the same with --set "experiment.sweep.episode.rolling=[0,3]" -o runs/rolling: the guard without and with
+#   its rolling candidate, docs/episodes.md;
 #   the same with --set anticipator=markov -o runs/anticipation-pays-markov: a real anticipator;
-#   with --set experiment.sweep.routine.seed=[11,12,13,14,15]: days it was not tuned on)
+#   with --set experiment.sweep.routine.seed=[11,13,18,20,21]: the days it was not tuned on)
 #   .venv/bin/python benchmarks/ceiling.py runs/anticipation-pays   the whole day as one plan, beside
 
 domain: household
