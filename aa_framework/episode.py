@@ -566,15 +566,16 @@ class Episode:
             if holds(tasks[:i + 1], facts):
                 continue
             window = tasks[i:i + self.ep.rolling]
-            r = plan_group(facts, window)[0] if len(window) > 1 else None
-            if r is None:  # the window did not plan in time: the task alone
+            r, _ = plan_group(facts, window)
+            if r is None and len(window) > 1:  # the window did not plan in time: the task alone
                 r, _ = plan_group(facts, [t])
             if r is None:
                 return None
-            cut = self.world.first_achieving(facts, list(r.steps), self.goal(t))
+            planned = list(r.steps)
+            cut = self.world.first_achieving(facts, planned, self.goal(t))
             if cut is None:
                 return None
-            part = list(r.steps)[:cut]
+            part = planned[:cut]
             if part:
                 facts = self.world.run(facts, part)[-1]
             steps += part
