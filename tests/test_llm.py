@@ -271,9 +271,10 @@ def test_local_model_answers_in_order(tmp_path):
     for tid in ans.tasks:  # constrain: order (auto for local models) makes any other order impossible
         assert tid in allowed_next(LIB, done)
         done.append(tid)
-    assert ans.usage["calls"] == 3 and ans.usage["prompt_tokens"] > 0
+    # three steps, and after the first two tasks whether the day ends there (day_end)
+    assert ans.usage["calls"] == 5 and ans.usage["prompt_tokens"] > 0
     replay = registry().build("anticipator", "llm", {"model": "local/smollm2", "cache_dir": str(tmp_path)}).anticipate(req)
-    assert replay.tasks == ans.tasks and replay.usage["cached_calls"] == 3
+    assert replay.tasks == ans.tasks and replay.usage["cached_calls"] == 5
 
 
 @pytest.mark.slow

@@ -53,6 +53,10 @@ class LLM:
             False, description="Scoring: score each candidate's line end (the newline after its name) as well as "
             "its name.",
         )
+        day_end: bool = Field(
+            True, description="Scoring: after each anticipated task, ask the model whether today's list ends "
+            "there (a blank line) or goes on; where it ends, anticipate no further (fewer than horizon tasks).",
+        )
         sharpness: float = Field(
             1.3, gt=0, le=20, description="Scoring: the candidates' scores are multiplied by this before the "
             "softmax that gives the confidences (1: the raw scores; 1.3 fits Gemma 3 270M's, docs/anticipators.md).",
@@ -209,7 +213,8 @@ class LLM:
         return {"prefix": prefix, "today": today, "line": lambda t: self.prompts.line(request.tasks, t),
                 "backend": self._scorer(counts), "order": self.order, "extra": request.context is not None,
                 "normalise": self.options.normalise, "sharpness": self.options.sharpness,
-                "line_end": self.options.line_end}
+                "line_end": self.options.line_end,
+                "day_end": self.prompts.day_end() if self.options.day_end else None}
 
     def _score(self, request: AnticipationRequest, stats: generation.Stats) -> Anticipation:
         counts = {"steps": 0, "cached": 0, "prompt_tokens": 0}

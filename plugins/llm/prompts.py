@@ -118,6 +118,15 @@ class LLMPrompts(Prompts):
         """One task in a day's list: its name and the line's end."""
         return library[task_id].name + "\n"
 
+    def day_end(self) -> tuple[str, str] | None:
+        """What follows a task's name in a day's list when the day ends there, and when it goes
+        on (the line's end alone): with the default ``score_day`` template, a blank line
+        (``"\n\n"``) against ``"\n"``. None when the template puts nothing after a day's
+        tasks, so that its end does not show (then no anticipation ends before its horizon)."""
+        marker = "\x00TASKS\x00"
+        tail = self.fill("score_day", number=1, tasks=marker).partition(marker)[2]
+        return ("\n" + tail, "\n") if tail else None
+
     def scoring(self, request: AnticipationRequest) -> tuple[str, str]:
         """(what stays the same during the day, today's part so far). The example days come
         after the earlier days (``examples_at: end``: the days nearest to today are shaped

@@ -8,7 +8,9 @@ log-probability of its name (with ``line_end``, and the line's end) as the conti
 token on average (``normalise: mean``) or in total (``sum``). The best candidate is the
 next anticipated task; its name is appended to today's list and the next step is scored
 the same way, ``horizon`` times (greedy), or with ``beam`` partial answers kept at each
-step. ``Anticipation.confidence`` holds, per position, the softmax of that step's
+step. With ``day_end``, each step after the first also asks whether the day ends there (a
+blank line after today's list likelier than the next line): then the answer stops short of
+``horizon``, as answers do at the end of a real day. ``Anticipation.confidence`` holds, per position, the softmax of that step's
 candidate scores (times ``sharpness``) at the chosen task: the probability of that task
 given the earlier ones. A mean log-probability per token is flatter than a probability, so
 the softmax of the raw scores is underconfident; ``sharpness`` (a temperature's inverse,
@@ -67,6 +69,7 @@ class _Hypothesis:
     tasks: list[str] = field(default_factory=list)
     confidence: list[float] = field(default_factory=list)
     score: float = 0.0
+    ended: bool = False  # the model took the day to end here
 
 
 def _query(request: AnticipationRequest, chosen: list[str], *, prefix: str, today: str, line: Callable[[str], str],
@@ -103,21 +106,38 @@ def step(request: AnticipationRequest, chosen: list[str], *, backend: Backend, *
     return _ranked(options, backend(*question), **how)
 
 
-def searching(request: AnticipationRequest, *, beam: int = 1, **how) -> Generator[Question, list[list[float]], Result]:
+def _end_question(question: Question, chosen: list[str], day_end: tuple[str, str] | None) -> Question | None:
+    """Whether the day ends after ``chosen`` (at least one anticipated task: an empty
+    anticipation says nothing): today's text without its last line's end, continued by the
+    day's end or by the line's end alone (:meth:`Prompts.day_end`); None when not asked."""
+    prefix, text, _ = question
+    if day_end is None or not chosen or not text.endswith(day_end[1]):
+        return None
+    return prefix, text[:-len(day_end[1])], list(day_end)
+
+
+def searching(request: AnticipationRequest, *, beam: int = 1, day_end: tuple[str, str] | None = None,
+              **how) -> Generator[Question, list[list[float]], Result]:
     """The search as a generator: it yields each question for the backend and is sent the
-    answer (the continuations' token log-probabilities); it returns what :func:`search`
-    returns. So several searches can be driven in lockstep and their questions scored
+    answer (the continuations' token log-probabilities; a step that asks whether the day ends
+    asks that first); it returns what :func:`search` returns. So several searches can be driven in lockstep and their questions scored
     together (:func:`search_many`)."""
     beams = [_Hypothesis()]
     scored = 0
     for _ in range(request.horizon):
         grown: list[_Hypothesis] = []
         for h in beams:
-            q = _query(request, h.tasks, **how)
+            q = None if h.ended else _query(request, h.tasks, **how)
             if q is None:
                 grown.append(h)  # nothing can come next: this answer is complete
                 continue
             options, question = q
+            asked = _end_question(question, h.tasks, day_end)
+            if asked is not None:
+                end, go_on = (sum(lp) for lp in (yield asked))
+                if end > go_on:  # the model's day ends after the tasks so far
+                    grown.append(_Hypothesis(h.tasks, h.confidence, h.score, ended=True))
+                    continue
             ranked = _ranked(options, (yield question), **how)
             scored += len(ranked)
             for task, _, p in ranked[:beam]:
@@ -137,7 +157,8 @@ def search(request: AnticipationRequest, *, backend: Backend, beam: int = 1, **h
     ``how`` is :func:`step`'s: ``prefix`` the text that stays the same during a day,
     ``today`` today's part so far, ``line(task_id)`` the text of one task in the list (its
     continuation), the ``backend``, ``order``, ``extra``, ``normalise``, ``sharpness`` and
-    ``line_end``."""
+    ``line_end``; and ``day_end`` (:meth:`Prompts.day_end`, or None), with which each step
+    after the first asks whether the day ends after the tasks chosen so far."""
     [result] = search_many([(request, how)], lambda asked: [backend(*q) for _, q in asked], beam=beam)
     if isinstance(result, AnticipationFailed):
         raise result
