@@ -132,16 +132,19 @@ def searching(request: AnticipationRequest, *, beam: int = 1, day_end: tuple[str
                 grown.append(h)  # nothing can come next: this answer is complete
                 continue
             options, question = q
+            score = h.score
             asked = _end_question(question, h.tasks, day_end)
             if asked is not None:
                 end, go_on = (sum(lp) for lp in (yield asked))
+                p_end = 1.0 / (1.0 + math.exp(min(go_on - end, 700.0)))  # of the two, for beam's scores
                 if end > go_on:  # the model's day ends after the tasks so far
-                    grown.append(_Hypothesis(h.tasks, h.confidence, h.score, ended=True))
+                    grown.append(_Hypothesis(h.tasks, h.confidence, score + math.log(max(p_end, 1e-300)), ended=True))
                     continue
+                score += math.log(max(1.0 - p_end, 1e-300))
             ranked = _ranked(options, (yield question), **how)
             scored += len(ranked)
             for task, _, p in ranked[:beam]:
-                grown.append(_Hypothesis(h.tasks + [task], h.confidence + [p], h.score + math.log(max(p, 1e-300))))
+                grown.append(_Hypothesis(h.tasks + [task], h.confidence + [p], score + math.log(max(p, 1e-300))))
         if grown == beams:
             break
         beams = sorted(grown, key=lambda h: -h.score)[:beam]
