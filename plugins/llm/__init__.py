@@ -19,8 +19,8 @@ The whole story, one module per part:
    candidate's name (``line_end``: and its newline) is scored by its log-likelihood as the
    continuation of a plain-text prompt, the best taken, ``horizon`` times (greedy, or ``beam``);
    after each task taken, the model says whether today's list ends there (``day_end``: a blank
-   line likelier than the line's end alone), and the answer stops where it does. In process the day's
-   evaluated prefix is kept and the candidates share it, and ``anticipate_many`` scores its
+   line likelier than the line's end alone), and the answer stops where it does. In process
+   the day's evaluated prefix is kept and the candidates share it, and ``anticipate_many`` scores its
    requests' steps together, one llama.cpp batch a round; over HTTP the completions
    endpoint returns the prompt's own log-probabilities (``echo`` + ``logprobs``, as
    llama.cpp's server and vLLM serve it). ``Anticipation.confidence`` is, per position, the

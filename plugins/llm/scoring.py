@@ -10,9 +10,9 @@ next anticipated task; its name is appended to today's list and the next step is
 the same way, ``horizon`` times (greedy), or with ``beam`` partial answers kept at each
 step. With ``day_end``, each step after the first also asks whether the day ends there (a
 blank line after today's list likelier than the next line): then the answer stops short of
-``horizon``, as answers do at the end of a real day. ``Anticipation.confidence`` holds, per position, the softmax of that step's
-candidate scores (times ``sharpness``) at the chosen task: the probability of that task
-given the earlier ones. A mean log-probability per token is flatter than a probability, so
+``horizon``, as answers do at the end of a real day. ``Anticipation.confidence`` holds, per
+position, the softmax of that step's candidate scores (times ``sharpness``) at the chosen
+task: the probability of that task given the earlier ones. A mean log-probability per token is flatter than a probability, so
 the softmax of the raw scores is underconfident; ``sharpness`` (a temperature's inverse,
 fitted on the log-loss of the true next task over seeded days) makes it calibrated.
 
@@ -120,8 +120,8 @@ def searching(request: AnticipationRequest, *, beam: int = 1, day_end: tuple[str
               **how) -> Generator[Question, list[list[float]], Result]:
     """The search as a generator: it yields each question for the backend and is sent the
     answer (the continuations' token log-probabilities; a step that asks whether the day ends
-    asks that first); it returns what :func:`search` returns. So several searches can be driven in lockstep and their questions scored
-    together (:func:`search_many`)."""
+    asks that first); it returns what :func:`search` returns. So several searches can be
+    driven in lockstep and their questions scored together (:func:`search_many`)."""
     beams = [_Hypothesis()]
     scored = 0
     for _ in range(request.horizon):
