@@ -119,6 +119,7 @@ class LLM:
                            "that returns the prompt's log-probabilities); use mode: generate otherwise")
         self.prompts = LLMPrompts(o.prompt_dir, {n: getattr(o, f"{n}_template") for n in TEMPLATES}, o.examples,
                                   examples_at=o.examples_at)
+        self._day_end = self.prompts.day_end() if o.day_end else None  # the templates do not change
         self.cache = Cache((o.cache_dir or default_cache_dir()) if o.cache else None)
         # scoring: key -> the candidates' log-probabilities, one memory for every anticipator of the process
         self.memo = SHARED if o.memo else Memo(0)
@@ -214,7 +215,7 @@ class LLM:
                 "backend": self._scorer(counts), "order": self.order, "extra": request.context is not None,
                 "normalise": self.options.normalise, "sharpness": self.options.sharpness,
                 "line_end": self.options.line_end,
-                "day_end": self.prompts.day_end() if self.options.day_end else None}
+                "day_end": self._day_end}
 
     def _score(self, request: AnticipationRequest, stats: generation.Stats) -> Anticipation:
         counts = {"steps": 0, "cached": 0, "prompt_tokens": 0}
