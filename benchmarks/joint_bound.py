@@ -3,7 +3,7 @@
 For each guarded call of a results folder's anticipating episodes (the state replayed from
 the trace, the call's tasks as one joint goal), the cost X below which a joint plan would
 have had a higher expected gain than every other candidate of that call (c_0 + sum p_i c_i
-minus the best other gain, from the call's record: aa_framework/episode.py, ``guarded``),
+minus the best other gain, from the call's record: aa_framework/guard.py),
 then the shipped restarts twice: unbounded, and with every phase bounded by ceil(X) (FD's
 ``bound=``, cutoffs on the real cost). A bound that let FD give up quickly where nothing
 pays would save the planning time of the calls whose joint plan loses:
