@@ -341,6 +341,25 @@ def test_the_worked_examples_of_table_i_never_hold_todays_answer(activities):
         assert len(seen) == 3 and min(common) > 250, seen
 
 
+def test_no_day_on_record_is_an_example_day():
+    """The generated example days can be real days (one day per set of activities,
+    docs/anticipators.md): not on the days the figures on record use (routine seeds 1-20, three
+    activities), but on seed 27, whose day is the first example's."""
+    from aa_plugins.llm.prompts import example_days
+
+    domain = registry().build("domain", "household")
+    lib = domain.tasks()
+
+    def shown(seed: int) -> bool:
+        day = domain.routine(activities=3, seed=seed)
+        return any(day in [o + a for o, a in example_days(AnticipationRequest(observed=day[:k], horizon=3, tasks=lib,
+                                                                                history=[]))]
+                   for k in range(1, len(day)))
+
+    assert not any(shown(seed) for seed in range(1, 21))
+    assert shown(27)
+
+
 def test_table_i_scores_the_answer_as_the_model_gave_it(tmp_path):
     """The paper's Incorr. and Repeat count what the model said: a name outside the library
     and a task said twice are scored (as markov's answers are), though the answer the
