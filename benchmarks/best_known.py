@@ -20,21 +20,15 @@ import json
 import statistics
 from pathlib import Path
 
-
-def seeds_of(text: str) -> list[int]:
-    """``1-10,13`` -> [1, ..., 10, 13]."""
-    out: list[int] = []
-    for part in text.split(","):
-        first, _, last = part.partition("-")
-        out += list(range(int(first), int(last or first) + 1))
-    return out
+from pays import rows, seeds  # benchmarks/pays.py (this script's folder is on the path)
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("folders", nargs="*", type=Path, help="episodes results folders")
     ap.add_argument("--ceiling", action="append", default=[], type=Path, help="a benchmarks/ceiling.py JSON (repeatable)")
-    ap.add_argument("--seeds", default=None, help="the routine seeds, e.g. 1-10 or 11,13,18,20,21 (default: all found)")
+    ap.add_argument("--seeds", type=seeds, default=None,
+                    help="the routine seeds, e.g. 1-10 or 11,13,18,20,21 (default: all found)")
     args = ap.parse_args(argv)
     best: dict[int, tuple[float, str]] = {}  # seed -> (cost, where)
     myopic: dict[int, float] = {}
@@ -44,9 +38,8 @@ def main(argv: list[str] | None = None) -> int:
             best[seed] = (cost, where)
 
     for folder in args.folders:
-        for line in (folder / "results.jsonl").open():
-            r = json.loads(line)
-            a, m = r.get("anticipating") or {}, r.get("myopic") or {}
+        for r in rows(folder):
+            a, m = r["anticipating"], r["myopic"]
             seed = r.get("cell", {}).get("routine.seed")
             if seed is None or a.get("status") != "ok" or m.get("status") != "ok":
                 continue
@@ -57,18 +50,18 @@ def main(argv: list[str] | None = None) -> int:
             if row.get("status") == "ok":
                 myopic[row["seed"]] = min(myopic.get(row["seed"], row["myopic"]), row["myopic"])
                 offer(row["seed"], row.get("whole_day"), f"{path.name}, the whole day")
-    seeds = seeds_of(args.seeds) if args.seeds else sorted(best)
-    missing = [s for s in seeds if s not in best or s not in myopic]
+    days = sorted(args.seeds) if args.seeds else sorted(best)
+    missing = [s for s in days if s not in best or s not in myopic]
     if missing:
         raise SystemExit(f"error: no day on record for routine seed(s) {missing}")
     print("| seed | myopic (s) | cheapest anticipating day (s) | ratio | found by |")
     print("|---|---|---|---|---|")
     ratios = []
-    for s in seeds:
+    for s in days:
         cost, where = best[s]
         ratios.append(cost / myopic[s])
         print(f"| {s} | {myopic[s]:g} | {cost:g} | {ratios[-1]:.3f} | {where} |")
-    print(f"\nmean ratio over {len(seeds)} seeds: {statistics.mean(ratios):.3f}")
+    print(f"\nmean ratio over {len(days)} seeds: {statistics.mean(ratios):.3f}")
     return 0
 
 
