@@ -227,13 +227,10 @@ def routines(reg, domain, args) -> int:
     setups["generator-3"] = lambda: Generator(lib, [3])
     print(f"days {args.days}, horizon {horizon}, llm options {llm}", file=sys.stderr)
     if llm.get("examples"):  # the generator makes one day per set of activities: an example day may be a real one
-        from aa_plugins.llm.prompts import example_days
+        from aa_plugins.llm.prompts import shows_day
 
         for seed in range(first, last + 1):
-            day = domain.routine(activities=3, seed=seed)
-            if any(day in [o + a for o, a in example_days(AnticipationRequest(observed=day[:k], horizon=horizon,
-                                                                                tasks=lib, history=[]))]
-                   for k in range(1, len(day))):
+            if shows_day(lib, domain.routine(activities=3, seed=seed)):
                 print(f"warning: day {seed} is one of the prompt's example days (its answers are in the prompt; "
                       "docs/anticipators.md, \"The prompt\")", file=sys.stderr)
     rows: dict[str, list] = {name: [] for name in setups}

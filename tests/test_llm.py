@@ -345,19 +345,15 @@ def test_no_day_on_record_is_an_example_day():
     """The generated example days can be real days (one day per set of activities,
     docs/anticipators.md): not on the days the figures on record use (routine seeds 1-20, three
     activities), but on seed 27, whose day is the first example's."""
-    from aa_plugins.llm.prompts import example_days
+    from aa_plugins.llm.prompts import example_days, shows_day
 
     domain = registry().build("domain", "household")
     lib = domain.tasks()
-
-    def shown(seed: int) -> bool:
-        day = domain.routine(activities=3, seed=seed)
-        return any(day in [o + a for o, a in example_days(AnticipationRequest(observed=day[:k], horizon=3, tasks=lib,
-                                                                                history=[]))]
-                   for k in range(1, len(day)))
-
-    assert not any(shown(seed) for seed in range(1, 21))
-    assert shown(27)
+    assert not any(shows_day(lib, domain.routine(activities=3, seed=seed)) for seed in range(1, 21))
+    day = domain.routine(activities=3, seed=27)
+    assert shows_day(lib, day)
+    shown = example_days(AnticipationRequest(observed=day[:2], horizon=1, tasks=lib, history=[]))
+    assert day in [o + a for o, a in shown]  # the example day is today's, whole
 
 
 def test_table_i_scores_the_answer_as_the_model_gave_it(tmp_path):

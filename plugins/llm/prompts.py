@@ -155,6 +155,15 @@ def example_days(request: AnticipationRequest, count: int = 2) -> list[tuple[lis
     return worked_examples(request.model_copy(update={"horizon": 10_000}), count)
 
 
+def shows_day(library: TaskLibrary, day: list[str]) -> bool:
+    """Whether ``day`` (a whole routine) is one of the example days that the scoring prompt
+    shows for some part of it: the generator makes one day per set of activities, so a real
+    day can be an example day, its answers included (docs/anticipators.md, "The prompt")."""
+    return any(day in [o + a for o, a in example_days(AnticipationRequest(observed=day[:k], horizon=1, tasks=library,
+                                                                          history=[]))]
+               for k in range(1, len(day)))
+
+
 def worked_examples(request: AnticipationRequest, count: int = 2) -> list[tuple[list[str], list[str]]]:
     """Two partial days and their expected continuations, shaped like ``request`` and
     seeded apart from any real day. When today's tasks are each the first task of its
