@@ -227,10 +227,11 @@ def routines(reg, domain, args) -> int:
     setups["generator-3"] = lambda: Generator(lib, [3])
     print(f"days {args.days}, horizon {horizon}, llm options {llm}", file=sys.stderr)
     if llm.get("examples"):  # the generator makes one day per set of activities: an example day may be a real one
-        from aa_plugins.llm.prompts import shows_day
+        from aa_plugins.llm.prompts import EXAMPLE_SEEDS, shows_day
 
+        shown = tuple(llm.get("example_seeds", EXAMPLE_SEEDS))
         for seed in range(first, last + 1):
-            if shows_day(lib, domain.routine(activities=3, seed=seed)):
+            if shows_day(lib, domain.routine(activities=3, seed=seed), shown):
                 print(f"warning: day {seed} is one of the prompt's example days (its answers are in the prompt; "
                       "docs/anticipators.md, \"The prompt\")", file=sys.stderr)
     rows: dict[str, list] = {name: [] for name in setups}

@@ -356,6 +356,32 @@ def test_no_day_on_record_is_an_example_day():
     assert day in [o + a for o, a in shown]  # the example day is today's, whole
 
 
+
+def test_example_seeds_move_the_example_days_off_a_configured_day():
+    """``example_seeds`` chooses the generator's seeds of the example days: day 27, which the
+    default examples show whole, is not shown with other seeds, and those seeds' days are
+    what the scoring prompt and the chat prompt hold; repeated or no seeds are refused."""
+    from aa_framework.errors import PluginError
+    from aa_framework.routines import generate_routine
+    from aa_plugins.llm.prompts import example_days, shows_day
+
+    domain = registry().build("domain", "household")
+    lib = domain.tasks()
+    day = domain.routine(activities=3, seed=27)
+    assert shows_day(lib, day) and not shows_day(lib, day, (900_015, 900_019))
+    req = AnticipationRequest(observed=day[:2], horizon=3, tasks=lib, history=[domain.routine(activities=6, seed=1)])
+    moved = registry().build("anticipator", "llm", {"examples": True, "example_seeds": [900_015, 900_019, 900_021]})
+    wanted = [generate_routine(lib, activities=3, seed=s) for s in (900_015, 900_019, 900_021)]
+    assert [o + a for o, a in example_days(req, (900_015, 900_019, 900_021))] == wanted
+    prefix, _ = moved.prompts.scoring(req)
+    for routine in wanted:
+        assert "".join(lib[t].name + "\n" for t in routine) in prefix
+    assert "".join(lib[t].name + "\n" for t in day) not in prefix
+    assert json.dumps(wanted[0][:2]) in moved.prompts.messages(req)[1]["content"]  # the chat prompt's examples too
+    for bad in ([900_015, 900_015], []):
+        with pytest.raises(PluginError, match="example_seeds"):
+            registry().build("anticipator", "llm", {"example_seeds": bad})
+
 def test_table_i_scores_the_answer_as_the_model_gave_it(tmp_path):
     """The paper's Incorr. and Repeat count what the model said: a name outside the library
     and a task said twice are scored (as markov's answers are), though the answer the

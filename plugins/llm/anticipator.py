@@ -13,7 +13,7 @@ import threading
 import time
 from typing import Any, Callable, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from aa_framework import Anticipation, AnticipationFailed, AnticipationRequest, BadInput
 
@@ -21,7 +21,7 @@ from . import generation, scoring
 from .cache import SHARED, Cache, Memo, default_cache_dir
 from .calls import MAX_TEXT, Call, Caller, litellm_module
 from .parsing import Matched
-from .prompts import TEMPLATES, LLMPrompts
+from .prompts import EXAMPLE_SEEDS, TEMPLATES, LLMPrompts
 
 LOCAL_PREFIX = "local/"
 SCORE_VERSION = "score/1"  # part of the scoring cache key: change it when scoring changes
@@ -69,6 +69,12 @@ class LLM:
         max_tokens: int | None = Field(None, ge=1, description="Default: enough for `horizon` ids.")
         timeout: float = Field(60.0, gt=0, description="Seconds per call: a deadline (docs/anticipators.md).")
         examples: bool = Field(False, description="Add two worked examples (the paper's 'with context').")
+        example_seeds: list[int] = Field(
+            list(EXAMPLE_SEEDS), min_length=1, max_length=8,
+            description="With examples: the routine generator's seeds of the worked example days, one day per "
+            "seed (the paper's prompts: the first draws of activities). The generator makes one day per set of "
+            "activities, so an example day can be a configured day; other seeds move them (docs/anticipators.md).",
+        )
         examples_at: Literal["end", "start"] = Field(
             "end", description="Scoring: where the example days go among the prompt's days: end (after the "
             "earlier days, nearest to today) or start (before them).",
@@ -105,6 +111,13 @@ class LLM:
         score_day_template: str | None = None
         score_context_template: str | None = None
 
+        @field_validator("example_seeds")
+        @classmethod
+        def _distinct(cls, seeds: list[int]) -> list[int]:
+            if len(set(seeds)) != len(seeds):
+                raise ValueError(f"the seeds must differ (the same seed makes the same day): {seeds}")
+            return seeds
+
     def __init__(self, options: Options | None = None):
         self.options = o = options or self.Options()
         self.local = o.model.startswith(LOCAL_PREFIX)
@@ -118,7 +131,7 @@ class LLM:
             raise BadInput("mode: score over a server needs api_base (an OpenAI-compatible /completions endpoint "
                            "that returns the prompt's log-probabilities); use mode: generate otherwise")
         self.prompts = LLMPrompts(o.prompt_dir, {n: getattr(o, f"{n}_template") for n in TEMPLATES}, o.examples,
-                                  examples_at=o.examples_at)
+                                  examples_at=o.examples_at, example_seeds=tuple(o.example_seeds))
         self._day_end = self.prompts.day_end() if o.day_end else None  # the templates do not change
         self.cache = Cache((o.cache_dir or default_cache_dir()) if o.cache else None)
         # scoring: key -> the candidates' log-probabilities, one memory for every anticipator of the process

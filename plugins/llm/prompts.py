@@ -22,6 +22,9 @@ from typing import Any
 
 from aa_framework import AnticipationRequest, BadInput, TaskLibrary
 
+# the routine generator's seeds of the two worked example days (the ``example_seeds`` option)
+EXAMPLE_SEEDS = (900_001, 900_002)
+
 TEMPLATES = ("system", "user", "example", "examples", "context", "question", "step", "retry",
              "score", "score_day", "score_context")
 
@@ -82,10 +85,12 @@ def library_names_json(library: TaskLibrary, include_extra: bool) -> str:
 class LLMPrompts(Prompts):
     """The prompts of one anticipator (``examples`` on or off)."""
 
-    def __init__(self, folder: str | None, files: dict[str, str | None], examples: bool, examples_at: str = "end"):
+    def __init__(self, folder: str | None, files: dict[str, str | None], examples: bool, examples_at: str = "end",
+                 example_seeds: tuple[int, ...] = EXAMPLE_SEEDS):
         super().__init__(folder, files)
         self.examples = examples
         self.examples_at = examples_at
+        self.example_seeds = tuple(example_seeds)
 
     def messages(self, request: AnticipationRequest) -> list[dict[str, str]]:
         """The system and user messages for ``request`` (without the final question)."""
@@ -95,7 +100,7 @@ class LLMPrompts(Prompts):
         if self.examples:
             shown = [
                 self.fill("example", number=i + 1, observed=ids_json(obs), answer=json.dumps({"tasks": ans}))
-                for i, (obs, ans) in enumerate(worked_examples(request))
+                for i, (obs, ans) in enumerate(worked_examples(request, self.example_seeds))
             ]
             examples = self.fill("examples", examples="\n".join(shown)) if shown else ""
         context = self.fill("context", context=request.context) if request.context else ""
@@ -134,7 +139,7 @@ class LLMPrompts(Prompts):
         lib = request.tasks
         days = [list(d) for d in request.history]
         if self.examples:
-            shown = [obs + ans for obs, ans in example_days(request)]
+            shown = [obs + ans for obs, ans in example_days(request, self.example_seeds)]
             days = days + shown if self.examples_at == "end" else shown + days
         text = "".join(
             self.fill("score_day", number=i + 1, tasks="".join(self.line(lib, t) for t in day))
@@ -150,30 +155,34 @@ class LLMPrompts(Prompts):
         return before, today
 
 
-def example_days(request: AnticipationRequest, count: int = 2) -> list[tuple[list[str], list[str]]]:
+def example_days(request: AnticipationRequest,
+                 seeds: tuple[int, ...] = EXAMPLE_SEEDS) -> list[tuple[list[str], list[str]]]:
     """Whole example days for the scoring prompt, shaped like the request's worked examples."""
-    return worked_examples(request.model_copy(update={"horizon": 10_000}), count)
+    return worked_examples(request.model_copy(update={"horizon": 10_000}), seeds)
 
 
-def shows_day(library: TaskLibrary, day: list[str]) -> bool:
+def shows_day(library: TaskLibrary, day: list[str], seeds: tuple[int, ...] = EXAMPLE_SEEDS) -> bool:
     """Whether ``day`` (a whole routine) is one of the example days that the scoring prompt
     shows for some part of it: the generator makes one day per set of activities, so a real
-    day can be an example day, its answers included (docs/anticipators.md, "The prompt")."""
+    day can be an example day, its answers included (docs/anticipators.md, "The prompt");
+    ``example_seeds`` moves them."""
     return any(day in [o + a for o, a in example_days(AnticipationRequest(observed=day[:k], horizon=1, tasks=library,
-                                                                          history=[]))]
+                                                                          history=[]), seeds)]
                for k in range(1, len(day)))
 
 
-def worked_examples(request: AnticipationRequest, count: int = 2) -> list[tuple[list[str], list[str]]]:
-    """Two partial days and their expected continuations, shaped like ``request`` and
-    seeded apart from any real day. When today's tasks are each the first task of its
-    activity (the paper's anticipation prompts), an example does the same for as many
-    activities drawn with its own seed, and expects their remaining tasks: the same two
-    examples for every request, but that a draw of today's very activities (whose answer
-    is today's) is replaced by the next draw, so that no example holds today's answer (none
+def worked_examples(request: AnticipationRequest,
+                    seeds: tuple[int, ...] = EXAMPLE_SEEDS) -> list[tuple[list[str], list[str]]]:
+    """As many partial days as ``seeds`` (the ``example_seeds`` option) and their expected
+    continuations, shaped like ``request`` and seeded apart from any real day. When today's
+    tasks are each the first task of its activity (the paper's anticipation prompts), an
+    example does the same for as many activities drawn with its seed, and expects their
+    remaining tasks: the same examples for every request, but that a draw of today's very
+    activities (whose answer is today's), or one drawn already, is replaced by the draw of
+    the next seed after the last of ``seeds``, so that no example holds today's answer (none
     when today has every activity). Otherwise it cuts a routine of the domain's generator
-    after as many tasks as were observed (falling back to the earlier days). Answers are
-    cut to the horizon."""
+    (one for each seed) after as many tasks as were observed (falling back to the earlier
+    days). Answers are cut to the horizon."""
     lib = request.tasks
     firsts = {ids[0]: name for name, ids in lib.activities.items() if ids}
     observed = list(request.observed)
@@ -183,7 +192,8 @@ def worked_examples(request: AnticipationRequest, count: int = 2) -> list[tuple[
         k = min(len(observed), len(names))
         today = {firsts[t] for t in observed}
         drawn: list[set[str]] = []
-        for seed in range(900_001, 900_001 + 64):
+        count, after = len(seeds), max(seeds, default=EXAMPLE_SEEDS[-1]) + 1
+        for seed in [*seeds, *range(after, after + 64)]:
             if len(out) == count:
                 break
             chosen = random.Random(seed).sample(names, k)
@@ -197,10 +207,9 @@ def worked_examples(request: AnticipationRequest, count: int = 2) -> list[tuple[
     try:
         from aa_framework.routines import generate_routine
 
-        routines = [generate_routine(lib, activities=min(3, len(lib.activities)) or None, seed=900_001 + i)
-                    for i in range(count)]
+        routines = [generate_routine(lib, activities=min(3, len(lib.activities)) or None, seed=seed) for seed in seeds]
     except Exception:  # no generator for this library: use earlier days
-        routines = [list(day) for day in request.history[:count]]
+        routines = [list(day) for day in request.history[:len(seeds)]]
     cut = max(1, len(observed))
     for r in routines:
         if len(r) > cut:
