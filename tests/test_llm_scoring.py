@@ -59,6 +59,23 @@ def test_the_example_days_come_after_the_earlier_days_unless_asked_before():
         assert today == "Day 6:\n" + "".join(LIB[t].name + "\n" for t in ROUTINE[:2])
 
 
+
+def test_day_activities_name_each_whole_days_activities_in_its_header_not_todays():
+    from aa_plugins.llm.prompts import LLMPrompts
+
+    req = repeating(2)
+    plain, today = LLMPrompts(None, {}, examples=False).scoring(req)
+    named, named_today = LLMPrompts(None, {}, examples=False, day_activities=True).scoring(req)
+    held = [name for name, ids in LIB.activities.items() if set(ids) & set(ROUTINE)]
+    assert len(held) == 3  # cooking, the dishes, gardening
+    for i in (1, 2, 3):
+        assert f"Day {i}:\n" in plain and f"Day {i} (" not in plain
+        assert f"Day {i} ({', '.join(held)}):\n" in named
+    assert named.replace(f" ({', '.join(held)})", "") == plain  # only the headers differ
+    assert today == named_today == "Day 4:\n" + "".join(LIB[t].name + "\n" for t in ROUTINE[:2])
+    option = registry().build("anticipator", "llm", {"model": "local/smollm2", "day_activities": True})
+    assert option.prompts.scoring(req) == (named, named_today)
+
 # ---------------------------------------------------------------------------- the real local model
 
 

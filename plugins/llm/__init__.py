@@ -8,9 +8,10 @@ The whole story, one module per part:
    models ``local/gemma3`` (the default) and ``local/smollm2`` (:mod:`.local`, llama.cpp in
    this process).
 2. **The prompt** (:mod:`.prompts`) holds the task library, the earlier days' routines,
-   optionally worked examples (``examples: true``, the paper's "with context") and the
-   person's own words, then today's tasks so far; in the scoring prompt the example days
-   come after the earlier days, nearest to today (``examples_at``). What stays the same
+   optionally worked examples (``examples: true``, the paper's "with context"; the days of
+   ``example_seeds``) and the person's own words, then today's tasks so far; in the scoring
+   prompt the example days come after the earlier days, nearest to today (``examples_at``),
+   and ``day_activities`` names each whole day's activities in its header. What stays the same
    during a day comes first, so a server or llama.cpp reuses its evaluation.
 3. **The candidates** are the closed task set: with ``constrain: order`` (the default for
    ``local/`` models) each activity's next task, started or not; otherwise every task not

@@ -75,6 +75,10 @@ class LLM:
             "seed (the paper's prompts: the first draws of activities). The generator makes one day per set of "
             "activities, so an example day can be a configured day; other seeds move them (docs/anticipators.md).",
         )
+        day_activities: bool = Field(
+            False, description="Scoring: each earlier day's and example day's header names the activities it holds "
+            "(\"Day 2 (Cooking, Gardening):\"); today's header does not.",
+        )
         examples_at: Literal["end", "start"] = Field(
             "end", description="Scoring: where the example days go among the prompt's days: end (after the "
             "earlier days, nearest to today) or start (before them).",
@@ -131,7 +135,8 @@ class LLM:
             raise BadInput("mode: score over a server needs api_base (an OpenAI-compatible /completions endpoint "
                            "that returns the prompt's log-probabilities); use mode: generate otherwise")
         self.prompts = LLMPrompts(o.prompt_dir, {n: getattr(o, f"{n}_template") for n in TEMPLATES}, o.examples,
-                                  examples_at=o.examples_at, example_seeds=tuple(o.example_seeds))
+                                  examples_at=o.examples_at, example_seeds=tuple(o.example_seeds),
+                                  day_activities=o.day_activities)
         self._day_end = self.prompts.day_end() if o.day_end else None  # the templates do not change
         self.cache = Cache((o.cache_dir or default_cache_dir()) if o.cache else None)
         # scoring: key -> the candidates' log-probabilities, one memory for every anticipator of the process

@@ -86,11 +86,12 @@ class LLMPrompts(Prompts):
     """The prompts of one anticipator (``examples`` on or off)."""
 
     def __init__(self, folder: str | None, files: dict[str, str | None], examples: bool, examples_at: str = "end",
-                 example_seeds: tuple[int, ...] = EXAMPLE_SEEDS):
+                 example_seeds: tuple[int, ...] = EXAMPLE_SEEDS, day_activities: bool = False):
         super().__init__(folder, files)
         self.examples = examples
         self.examples_at = examples_at
         self.example_seeds = tuple(example_seeds)
+        self.day_activities = day_activities
 
     def messages(self, request: AnticipationRequest) -> list[dict[str, str]]:
         """The system and user messages for ``request`` (without the final question)."""
@@ -132,6 +133,15 @@ class LLMPrompts(Prompts):
         tail = self.fill("score_day", number=1, tasks=marker).partition(marker)[2]
         return ("\n" + tail, "\n") if tail else None
 
+    def number(self, library: TaskLibrary, number: int, day: list[str]) -> str:
+        """A whole day's ``$number`` in its header: with ``day_activities`` the activities it
+        holds follow it, in the library's order ("2 (Cooking, Gardening)"); today's header
+        never has them (they are what is not known yet)."""
+        if not self.day_activities:
+            return str(number)
+        held = [name for name, ids in library.activities.items() if any(t in ids for t in day)]
+        return f"{number} ({', '.join(held)})" if held else str(number)
+
     def scoring(self, request: AnticipationRequest) -> tuple[str, str]:
         """(what stays the same during the day, today's part so far). The example days come
         after the earlier days (``examples_at: end``: the days nearest to today are shaped
@@ -142,7 +152,7 @@ class LLMPrompts(Prompts):
             shown = [obs + ans for obs, ans in example_days(request, self.example_seeds)]
             days = days + shown if self.examples_at == "end" else shown + days
         text = "".join(
-            self.fill("score_day", number=i + 1, tasks="".join(self.line(lib, t) for t in day))
+            self.fill("score_day", number=self.number(lib, i + 1, day), tasks="".join(self.line(lib, t) for t in day))
             for i, day in enumerate(days)
         )
         context = self.fill("score_context", context=request.context) if request.context else ""
