@@ -214,7 +214,10 @@ def routines(reg, domain, args) -> int:
     share of anticipations whose first task is the true next one; ``all k`` the share of
     positions i where the i-th anticipated task is the i-th true one (the episode's
     ``anticipation_accuracy``). Beside the llm and markov, ``generator`` and ``generator-3``
-    (:class:`Generator`): what the days' information allows, knowing how they are made."""
+    (:class:`Generator`): what the days' information allows, knowing how they are made.
+    For each anticipator that gives confidences, a second table sets, per position, the
+    product of the confidences up to it (what the act loop weighs a joint plan's saving by)
+    beside how often the anticipation is right up to there: calibrated, they are equal."""
     lib = domain.tasks()
     horizon = args.horizon or 3
     first, last = (int(x) for x in args.days.split("-"))
@@ -236,6 +239,8 @@ def routines(reg, domain, args) -> int:
                       "docs/anticipators.md, \"The prompt\")", file=sys.stderr)
     rows: dict[str, list] = {name: [] for name in setups}
     seconds: list[float] = []
+    # name -> position -> [sum of the products of the confidences up to it, anticipations, right up to it]
+    calibration: dict[str, dict[int, list]] = {name: {} for name in setups}
     for name, build in setups.items():
         a = build()
         for seed in range(first, last + 1):
@@ -245,10 +250,19 @@ def routines(reg, domain, args) -> int:
             for k in range(1, len(day)):
                 req = AnticipationRequest(observed=day[:k], horizon=horizon, tasks=lib, history=history, seed=seed * 1000 + k)
                 started = time.perf_counter()
-                got = a.anticipate(req).tasks
+                answer = a.anticipate(req)
+                got = answer.tasks
                 if name == "llm":
                     seconds.append(time.perf_counter() - started)
                 truth = day[k:k + horizon]
+                said = 1.0
+                for i, c in enumerate(answer.confidence or []):
+                    said *= c
+                    right = all(j < len(truth) and got[j] == truth[j] for j in range(i + 1))
+                    cell = calibration[name].setdefault(i + 1, [0.0, 0, 0])
+                    cell[0] += said
+                    cell[1] += 1
+                    cell[2] += right
                 nxt += bool(got) and got[0] == truth[0]
                 pos += len(got)
                 pos_ok += sum(1 for i, t in enumerate(got) if i < len(truth) and truth[i] == t)
@@ -268,11 +282,17 @@ def routines(reg, domain, args) -> int:
                   f"{sum(r['correct'] for r in rows[n]) / max(1, sum(r['positions'] for r in rows[n])):.3f}"]
     lines.append(f"| all | {sum(r['anticipations'] for r in rows[next(iter(setups))])} | " + " | ".join(total) + " |")
     print("\n".join(lines))
+    if any(calibration.values()):  # what the act loop weighs a joint plan by, against what happened
+        print("\n| anticipator | position | said: the product of the confidences up to it | right up to it | anticipations |")
+        print("|---|---|---|---|---|")
+        for n, where in calibration.items():
+            for i, (said, count, right) in sorted(where.items()):
+                print(f"| {n} | {i} | {said / count:.3f} | {right / count:.3f} | {count} |")
     print(f"\nllm seconds per anticipation: median {statistics.median(seconds):.3f}, max {max(seconds):.3f} "
           f"(the first of a day evaluates its prefix); load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"args": vars(args), "rows": rows, "seconds": seconds}, f, indent=2)
+            json.dump({"args": vars(args), "rows": rows, "seconds": seconds, "calibration": calibration}, f, indent=2)
     return 0
 
 
