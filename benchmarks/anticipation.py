@@ -255,10 +255,10 @@ def routines(reg, domain, args) -> int:
                 if name == "llm":
                     seconds.append(time.perf_counter() - started)
                 truth = day[k:k + horizon]
-                said = 1.0
+                said, right = 1.0, True
                 for i, c in enumerate(answer.confidence or []):
                     said *= c
-                    right = all(j < len(truth) and got[j] == truth[j] for j in range(i + 1))
+                    right = right and i < len(truth) and got[i] == truth[i]  # right up to position i + 1
                     cell = calibration[name].setdefault(i + 1, [0.0, 0, 0])
                     cell[0] += said
                     cell[1] += 1

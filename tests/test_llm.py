@@ -356,7 +356,6 @@ def test_no_day_on_record_is_an_example_day():
     assert day in [o + a for o, a in shown]  # the example day is today's, whole
 
 
-
 def test_example_seeds_move_the_example_days_off_a_configured_day():
     """``example_seeds`` chooses the generator's seeds of the example days: day 27, which the
     default examples show whole, is not shown with other seeds, and those seeds' days are
@@ -381,6 +380,7 @@ def test_example_seeds_move_the_example_days_off_a_configured_day():
     for bad in ([900_015, 900_015], []):
         with pytest.raises(PluginError, match="example_seeds"):
             registry().build("anticipator", "llm", {"example_seeds": bad})
+
 
 def test_table_i_scores_the_answer_as_the_model_gave_it(tmp_path):
     """The paper's Incorr. and Repeat count what the model said: a name outside the library

@@ -59,7 +59,6 @@ def test_the_example_days_come_after_the_earlier_days_unless_asked_before():
         assert today == "Day 6:\n" + "".join(LIB[t].name + "\n" for t in ROUTINE[:2])
 
 
-
 def test_day_activities_name_each_whole_days_activities_in_its_header_not_todays():
     from aa_plugins.llm.prompts import LLMPrompts
 
@@ -75,6 +74,7 @@ def test_day_activities_name_each_whole_days_activities_in_its_header_not_todays
     assert today == named_today == "Day 4:\n" + "".join(LIB[t].name + "\n" for t in ROUTINE[:2])
     option = registry().build("anticipator", "llm", {"model": "local/smollm2", "day_activities": True})
     assert option.prompts.scoring(req) == (named, named_today)
+
 
 # ---------------------------------------------------------------------------- the real local model
 
