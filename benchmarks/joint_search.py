@@ -25,6 +25,19 @@ Other search families than the restarts' (FF and landmarks), for comparison: ``w
     .venv/bin/python benchmarks/joint_search.py DIR --k 6 --strategies restarts,typed,eager-ff,add,cg,cea \
         --time-limit 15 -j 2 --out benchmarks/results/joint_search_heuristics.json
 
+The restarts' second try on every problem (``restarts-cost``: the same phases after a
+cost-aware first phase, what the plugin runs when the greedy first phase is lost) and that
+first phase alone (``cost-first``, lama-cost-first's one plan):
+
+    .venv/bin/python benchmarks/joint_search.py DIR --k 6 --strategies restarts,restarts-cost,cost-first --time-limit 20 -j 2
+
+A strategy of your own, named on the command line: ``--strategy NAME=OPTIONS``, OPTIONS a YAML
+mapping of the fast-downward plugin's options (or another planner's, with ``plugin``),
+repeatable; each NAME is then run as if it were in ``--strategies``:
+
+    .venv/bin/python benchmarks/joint_search.py DIR --k 6 --strategies restarts \
+        --strategy 'w3={search: "let(h,ff(),lazy_wastar([h],preferred=[h],w=3))"}' --strategy 'lpg-4={plugin: lpg, seed: 4}'
+
 LPG (the ``lpg`` planner, local search on planning graphs; seeds 1, 2, 3) beside the restarts:
 
     .venv/bin/python benchmarks/joint_search.py DIR --k 6 --strategies restarts,lpg,lpg-2,lpg-3 --time-limit 10 \
@@ -43,10 +56,12 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from aa_framework.errors import PluginError
 from aa_framework.model import PlanStep, State
 from aa_framework.registry import registry
 from aa_framework.simulation import World
 
+from aa_plugins.fast_downward import restarts
 from joint_optimal import lower_bound  # benchmarks/joint_optimal.py (this script's folder is on the path)
 
 
@@ -70,6 +85,9 @@ STRATEGIES: dict[str, dict] = {
     "phase-2s": {"config": "wastar-restarts", "phase_time": 2},
     "phase-3s": {"config": "wastar-restarts", "phase_time": 3},
     "restarts-300": {"config": "wastar-restarts", "phases": 300},
+    # the restarts' second try alone: the same phases after a cost-aware first phase
+    "restarts-cost": {"search": restarts(32, 1.0, first="cost")},
+    "cost-first": {"config": "lama-cost-first", "fallback": None},  # its first phase alone: one plan
     "wlmcut-2": {"search": "eager_wastar([lmcut()],w=2)"},
     "typed": {"search": _TYPED},
     "eager-ff": {"search": _phases("ff", "eager_wastar")},
@@ -186,11 +204,29 @@ def table(rows: list[dict], names: list[str]) -> None:
                   f"{sum(r['sequential'] for r in mine) / ch:.3f} |")
 
 
+def parse_strategy(given: str, ap: argparse.ArgumentParser) -> tuple[str, dict]:
+    """``NAME=OPTIONS`` (``--strategy``): the name and the planner options, a YAML mapping."""
+    import yaml
+
+    name, sep, text = given.partition("=")
+    if not sep or not name.strip():
+        ap.error(f"--strategy {given!r}: expected NAME=OPTIONS, e.g. 'w3={{search: \"...\"}}'")
+    try:
+        options = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        ap.error(f"--strategy {name}: OPTIONS is not YAML: {exc}")
+    if not isinstance(options, dict):
+        ap.error(f"--strategy {name}: OPTIONS must be a mapping of planner options, got {text!r}")
+    return name.strip(), options
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("folder", type=Path, help="an anticipation-pays results folder")
     ap.add_argument("--k", default="3,6", help="horizons (default %(default)s)")
     ap.add_argument("--strategies", default="restarts,bounded,bounded-100", help="of: " + ", ".join(STRATEGIES) + " (default: %(default)s)")
+    ap.add_argument("--strategy", action="append", default=[], metavar="NAME=OPTIONS",
+                    help="a strategy of your own: NAME=a YAML mapping of planner options (repeatable; run beside --strategies)")
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("-j", "--jobs", type=int, default=1)
     ap.add_argument("--out", type=Path, default=Path("benchmarks/results/joint_search.json"))
@@ -198,6 +234,19 @@ def main(argv: list[str] | None = None) -> int:
                     help="an earlier run's JSON: keep its proven-optimal runs, run only the others again")
     args = ap.parse_args(argv)
     names = args.strategies.split(",")
+    for given in args.strategy:
+        name, options = parse_strategy(given, ap)
+        STRATEGIES[name] = options
+        names += [name] if name not in names else []
+    unknown = [n for n in names if n not in STRATEGIES]
+    if unknown:
+        ap.error(f"unknown strategies {', '.join(unknown)}; known: {', '.join(STRATEGIES)} (or --strategy NAME=OPTIONS)")
+    for n in names:  # a planner or an option that does not exist: said before anything is planned
+        options = dict(STRATEGIES[n])
+        try:
+            registry().build("planner", options.pop("plugin", "fast-downward"), options)
+        except PluginError as exc:
+            ap.error(f"strategy {n}: {exc}")
     probs = problems(args.folder, {int(k) for k in args.k.split(",")})
     rows = []
     if args.again:  # keep what an earlier run proved optimal, run the rest again
