@@ -85,7 +85,7 @@ STRATEGIES: dict[str, dict] = {
     "phase-2s": {"config": "wastar-restarts", "phase_time": 2},
     "phase-3s": {"config": "wastar-restarts", "phase_time": 3},
     "restarts-300": {"config": "wastar-restarts", "phases": 300},
-    # the restarts' second try alone: the same phases after a cost-aware first phase
+    # the restarts' second try on every problem (the plugin runs it only when the greedy first phase is lost)
     "restarts-cost": {"search": restarts(32, 1.0, first="cost")},
     "cost-first": {"config": "lama-cost-first", "fallback": None},  # its first phase alone: one plan
     "wlmcut-2": {"search": "eager_wastar([lmcut()],w=2)"},
