@@ -151,11 +151,17 @@ def problems(folder: Path, ks: set[int]) -> list[dict]:
     return out
 
 
+def planner_of(name: str):
+    """The planner of strategy ``name``: its options, to the fast-downward plugin or the one
+    its ``plugin`` names."""
+    options = dict(STRATEGIES[name])
+    return registry().build("planner", options.pop("plugin", "fast-downward"), options)
+
+
 def run(name: str, prob: dict, limit: float) -> dict:
     domain = registry().build("domain", "household")
     scene = domain.scene("default")
-    options = dict(STRATEGIES[name])
-    planner = registry().build("planner", options.pop("plugin", "fast-downward"), options)
+    planner = planner_of(name)
     pp = domain.problem(scene, State(facts=prob["facts"]), domain.goal_of(prob["tasks"]))
     t0 = time.monotonic()
     r = planner.solve(pp, limit)
@@ -242,9 +248,8 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         ap.error(f"unknown strategies {', '.join(unknown)}; known: {', '.join(STRATEGIES)} (or --strategy NAME=OPTIONS)")
     for n in names:  # a planner or an option that does not exist: said before anything is planned
-        options = dict(STRATEGIES[n])
         try:
-            registry().build("planner", options.pop("plugin", "fast-downward"), options)
+            planner_of(n)
         except PluginError as exc:
             ap.error(f"strategy {n}: {exc}")
     probs = problems(args.folder, {int(k) for k in args.k.split(",")})
