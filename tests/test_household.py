@@ -1,7 +1,8 @@
 """The household domain: its PDDL, task library, scenes and routine generator.
 
 Plans come from Fast Downward's own driver (the one up-fast-downward bundles, with greedy
-search on FF and unit costs) and every plan is validated with unified-planning's sequential simulator
+search on FF and unit costs; the whole days of every scene from the fast-downward plugin,
+which translates a scene once for all its tasks) and every plan is validated with unified-planning's sequential simulator
 (aa_framework.planning.validate), which also recomputes its cost.
 """
 
@@ -258,19 +259,24 @@ def test_whole_routines_and_all_tasks_in_every_scene(household):
     (no planner finds one for all 34 at once in 60 s since collecting laundry means
     collecting it dirty: washing first is a dead end the heuristics do not see), and
     unified-planning's validator checks it whole, against the goal of all the tasks, and
-    agrees with the simulator on its cost."""
+    agrees with the simulator on its cost. The tasks are planned by the fast-downward plugin
+    with lama-first, FD's search as ``fd_plan`` runs it, since the plugin translates a scene
+    once for all its tasks (option ``reuse``) where FD's own driver translates each problem
+    afresh: 5 s a task in the ``unlimited`` scene's 30 hands, 24 s against 264 s for the five
+    scenes here."""
     lib = household.tasks()
     jobs = [(household.scene(name), lib.ids()) for name in household.scenes()]
     jobs += [(household.scene("default"), household.routine(seed=s)) for s in (1, 2)]
 
     def day(job):
         scene, ids = job
+        planner = registry().build("planner", "fast-downward", {"config": "lama-first"})  # one a thread
         facts, steps, cost = scene.state().facts, [], 0.0
         for tid in ids:
-            problem = household.problem(scene, State(facts=facts), lib.get(tid).goal)
-            part = fd_plan(problem)
-            facts, c = replay(household, scene, facts, part, lib.get(tid).goal)
-            steps, cost = steps + part, cost + c
+            r = planner.solve(household.problem(scene, State(facts=facts), lib.get(tid).goal), 60)
+            assert r.solved, f"{scene.name}, {tid}: {r.message}"
+            facts, c = replay(household, scene, facts, list(r.steps), lib.get(tid).goal)
+            steps, cost = steps + list(r.steps), cost + c
         return steps, cost
 
     with ThreadPoolExecutor(max_workers=2) as pool:  # FD runs in subprocesses
