@@ -2,8 +2,9 @@
 
 Plans come from Fast Downward's own driver (the one up-fast-downward bundles, with greedy
 search on FF and unit costs; the whole days of every scene from the fast-downward plugin,
-which translates a scene once for all its tasks) and every plan is validated with unified-planning's sequential simulator
-(aa_framework.planning.validate), which also recomputes its cost.
+which translates a scene once for all its tasks) and every plan is validated with
+unified-planning's sequential simulator (aa_framework.planning.validate), which also
+recomputes its cost.
 """
 
 from __future__ import annotations
@@ -262,15 +263,15 @@ def test_whole_routines_and_all_tasks_in_every_scene(household):
     agrees with the simulator on its cost. The tasks are planned by the fast-downward plugin
     with lama-first, FD's search as ``fd_plan`` runs it, since the plugin translates a scene
     once for all its tasks (option ``reuse``) where FD's own driver translates each problem
-    afresh: 5 s a task in the ``unlimited`` scene's 30 hands, 24 s against 264 s for the five
-    scenes here."""
+    afresh: 5 s a task in the ``unlimited`` scene's 30 hands (this machine, 2026-12-24, the
+    five scenes' 34 tasks one after another: 24 s against 264 s)."""
     lib = household.tasks()
     jobs = [(household.scene(name), lib.ids()) for name in household.scenes()]
     jobs += [(household.scene("default"), household.routine(seed=s)) for s in (1, 2)]
 
     def day(job):
         scene, ids = job
-        planner = registry().build("planner", "fast-downward", {"config": "lama-first"})  # one a thread
+        planner = registry().build("planner", "fast-downward", {"config": "lama-first"})  # one a day planned
         facts, steps, cost = scene.state().facts, [], 0.0
         for tid in ids:
             r = planner.solve(household.problem(scene, State(facts=facts), lib.get(tid).goal), 60)
