@@ -276,8 +276,9 @@ def test_whole_routines_and_all_tasks_in_every_scene(household):
         for tid in ids:
             r = planner.solve(household.problem(scene, State(facts=facts), lib.get(tid).goal), 60)
             assert r.solved, f"{scene.name}, {tid}: {r.message}"
-            facts, c = replay(household, scene, facts, list(r.steps), lib.get(tid).goal)
-            steps, cost = steps + list(r.steps), cost + c
+            part = list(r.steps)
+            facts, c = replay(household, scene, facts, part, lib.get(tid).goal)
+            steps, cost = steps + part, cost + c
         return steps, cost
 
     with ThreadPoolExecutor(max_workers=2) as pool:  # FD runs in subprocesses
