@@ -1,11 +1,10 @@
 """The household domain: its PDDL, task library, scenes and routine generator.
 
-Plans come from Fast Downward's own driver (the one up-fast-downward bundles: lama-first, or
-greedy search on FF with unit costs where a test gives ``UNIT_FF``; the whole days of every
-scene from the fast-downward plugin with lama-first, which translates a scene once for all
-its tasks) and every plan is validated with
-unified-planning's sequential simulator (aa_framework.planning.validate), which also
-recomputes its cost.
+Plans come from Fast Downward: its own driver, the one up-fast-downward bundles (lama-first,
+or greedy search on FF with unit costs where a test gives ``UNIT_FF``), and, for the whole
+days of every scene, the fast-downward plugin with lama-first (it translates a scene once for
+all its tasks). Every plan is validated with unified-planning's sequential simulator
+(aa_framework.planning.validate), which also recomputes its cost.
 """
 
 from __future__ import annotations
