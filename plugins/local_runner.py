@@ -8,11 +8,14 @@ config's plugins once and reuses them for the trials it gets.
 Workers start with ``forkserver`` (``spawn`` where that does not exist): forking a
 process that runs threads (planner watchdogs, llama.cpp, HTTP clients) is not safe.
 Ctrl-C (or SIGTERM, aa_framework.pipeline) in the parent cancels the trials not started yet and stops the running ones; a
-rerun in the same folder redoes only those.
+rerun in the same folder redoes only those. A worker is stopped by SIGTERM, which unwinds the
+trial it runs before the process ends: its planner's process group is killed and its
+temporary folders are removed, as on Ctrl-C in a run without workers.
 """
 
 from __future__ import annotations
 
+import os
 import signal
 from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator, Literal
 
@@ -25,9 +28,37 @@ if TYPE_CHECKING:
     from concurrent.futures import Future
 
 
-def _ignore_sigint() -> None:
+class _Stopped(BaseException):
+    """SIGTERM in a worker that runs a trial (raised there, so that its ``finally`` clauses run)."""
+
+
+_running = False  # whether this worker is inside a trial
+
+
+def _stop(signum: int, frame: Any) -> None:
+    if _running:
+        raise _Stopped
+    os._exit(128 + signum)  # idle: nothing to clean up
+
+
+def _init_worker() -> None:
     # Ctrl-C goes to the whole process group: the parent alone decides what stops.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _stop)
+
+
+def _call(fn: Callable[[Any], Any], item: Any) -> Any:
+    """``fn(item)`` in a worker; stopped by SIGTERM, the trial unwinds (planners killed,
+    temporary folders removed) and the worker ends. (The pool would report the exception
+    and wait for the next trial.)"""
+    global _running
+    _running = True
+    try:
+        return fn(item)
+    except _Stopped:
+        os._exit(128 + signal.SIGTERM)
+    finally:
+        _running = False
 
 
 def _default_method() -> str:
@@ -63,11 +94,11 @@ class LocalRunner:
 
         ctx = multiprocessing.get_context(self.options.start_method or _default_method())
         pool = ProcessPoolExecutor(
-            max_workers=min(self.options.workers, len(items)), mp_context=ctx, initializer=_ignore_sigint
+            max_workers=min(self.options.workers, len(items)), mp_context=ctx, initializer=_init_worker
         )
         pending: set[Future] = set()
         try:
-            futures = {pool.submit(fn, item): item for item in items}
+            futures = {pool.submit(_call, fn, item): item for item in items}
             pending = set(futures)
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)

@@ -147,13 +147,17 @@ sys.path.insert(0, {plugins!r})
 from local_runner import LocalRunner
 
 def hold(i):
+    import tempfile
+    from aa_framework.planning import run_engine
     Path(f"started-{{i}}").touch()
-    time.sleep(600)
+    with tempfile.TemporaryDirectory(prefix="work-", dir=".") as tmp:  # as a planner plugin's
+        run_engine(["sh", "-c", f"echo $$ > ../engine-{{i}}.tmp && mv ../engine-{{i}}.tmp ../engine-{{i}}; exec sleep 600"],
+                   tmp, 600)
 
 if __name__ == "__main__":
     it = LocalRunner(LocalRunner.Options(workers=2)).map(hold, range(6))
     def interrupt_once_both_run():
-        while len(list(Path(".").glob("started-*"))) < 2:
+        while len(list(Path(".").glob("engine-*[0-9]"))) < 2:
             time.sleep(0.1)
         os.kill(os.getpid(), signal.SIGINT)
     import threading
@@ -175,16 +179,22 @@ def _as_in_a_terminal() -> None:
 
 @pytest.mark.slow
 def test_ctrl_c_stops_the_local_runners_workers_cleanly(tmp_path):
-    """Ctrl-C while both workers run a trial and four wait: the workers are stopped, the
-    waiting trials never start, and nothing is left to print a traceback or to hold the
-    interpreter at exit (Python 3.11's pool raised InvalidStateError in its manager thread
-    when the waiting futures had been cancelled first)."""
+    """Ctrl-C while both workers run a trial (each an engine in its own process group, in a
+    temporary folder) and four wait: the workers are stopped, the waiting trials never start,
+    nothing is left to print a traceback or to hold the interpreter at exit (Python 3.11's
+    pool raised InvalidStateError in its manager thread when the waiting futures had been
+    cancelled first), and the stopped trials unwound: their engines killed, their temporary
+    folders removed (a worker ended by SIGTERM's default action left both, 2026-12-25)."""
     (tmp_path / "stopped.py").write_text(STOPPED_MAP.format(plugins=str(ROOT / "plugins")))
     done = subprocess.run([sys.executable, "stopped.py"], cwd=tmp_path, capture_output=True, text=True, timeout=300,
                           preexec_fn=_as_in_a_terminal)
     assert done.returncode == 0 and done.stdout.strip() == "interrupted", done.stderr[-3000:]
     assert "Traceback" not in done.stderr and "InvalidStateError" not in done.stderr, done.stderr[-3000:]
     assert sorted(p.name for p in tmp_path.glob("started-*")) == ["started-0", "started-1"]
+    assert not list(tmp_path.glob("work-*"))
+    for pid in (int((tmp_path / f"engine-{i}").read_text()) for i in (0, 1)):
+        state = Path(f"/proc/{pid}/stat")
+        assert not state.exists() or state.read_text().rsplit(")", 1)[1].split()[0] == "Z", f"engine {pid} still runs"
 
 
 @pytest.mark.slow
