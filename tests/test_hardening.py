@@ -289,6 +289,46 @@ def test_pddl_that_cannot_be_used_is_exit_2(tmp_path):
     assert "this problem is for domain 'household'" in one_error(run_aa("validate", str(cfg)))
 
 
+def _working_in(folder: Path) -> list[int]:
+    """Processes whose working directory is in ``folder`` (a planner runs in its own)."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        try:
+            if entry.name.isdigit() and os.readlink(entry / "cwd").startswith(str(folder)):
+                pids.append(int(entry.name))
+        except OSError:
+            pass
+    return pids
+
+
+@pytest.mark.slow
+def test_aa_plan_stopped_by_sigterm_leaves_no_search_and_no_folder(tmp_path):
+    """SIGTERM (`kill PID`, a scheduler) to `aa plan` in the middle of a search ends it as
+    Ctrl-C does: `error: interrupted`, exit 1, and nothing left behind, no search running in a
+    planner's folder and no folder (with SIGTERM's default action the search ran on to its
+    limit and its folder stayed, 2026-12-25). A* on LM-cut does not finish kitchen-hard within
+    60 s here; the signal is sent once the planner's folder holds the translation, a point the
+    run reaches, not a moment picked by a timer."""
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "aa_framework", "plan", str(PDDL / "kitchen-domain.pddl"),
+         str(PDDL / "kitchen-hard.pddl"), "--config", "seq-opt-lmcut", "--time-limit", "600"],
+        cwd=ROOT, env={**os.environ, "CI": "1", "TMPDIR": str(tmp)}, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True)
+    try:
+        wait_for(lambda: any(tmp.glob("aa-fd-*/output.sas")), "translation", alive=lambda: proc.poll() is None)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 1 and err.strip().splitlines()[-1] == "error: interrupted", err
+    assert "Traceback" not in err, err
+    assert not list(tmp.glob("aa-fd-*"))
+    wait_for(lambda: not _working_in(tmp), "end of the processes in the planner's folder", timeout=10)
+
+
 @pytest.mark.parametrize("value", ["nan", "inf", "-inf", "-5", "0", "1e9"])
 def test_aa_plan_time_limit_must_be_a_limit(value):
     line = one_error(run_aa("plan", str(PDDL / "kitchen-domain.pddl"), str(PDDL / "kitchen-easy.pddl"),

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import threading
 import traceback
 
 import click
@@ -83,6 +85,11 @@ def main(argv: list[str] | None = None) -> None:
         args.append("--help")
     if debug:
         args.insert(0, "--debug")
+    # SIGTERM (`kill PID`, a scheduler stopping the job) ends every command as Ctrl-C does, so
+    # that what runs unwinds: a planner's process group killed, its temporary folder removed
+    # (with the default action `aa plan` ended at once and its search ran on to its limit)
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _interrupt) if main_thread else None
     try:
         code = cli.main(args=args, prog_name="aa", standalone_mode=False)
     except AAError as exc:
@@ -96,8 +103,8 @@ def main(argv: list[str] | None = None) -> None:
     except click.ClickException as exc:
         _error(exc.format_message())
         sys.exit(exc.exit_code)
-    except click.exceptions.Abort:
-        _error("aborted")
+    except click.exceptions.Abort:  # click's name for KeyboardInterrupt (Ctrl-C, or SIGTERM above)
+        _error("interrupted")
         sys.exit(1)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
@@ -109,7 +116,14 @@ def main(argv: list[str] | None = None) -> None:
             traceback.print_exc()
         _error(f"{type(exc).__name__}: {exc} (run with --debug for the traceback)")
         sys.exit(1)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     sys.exit(code if isinstance(code, int) else 0)
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
 
 
 def script() -> None:
