@@ -19,12 +19,9 @@ did some of its tasks is a result (``status: failed``), summarised with the othe
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import itertools
 import json
-import signal
-import threading
 import time
 import traceback
 from dataclasses import asdict, dataclass, field
@@ -33,7 +30,7 @@ from typing import Any, Callable, Iterator
 
 from . import __version__, experiments
 from .config import MAX_WORKERS, Config, ExperimentSection, set_key, validate_config
-from .errors import AAError, BadInput
+from .errors import AAError, BadInput, terminate_as_interrupt
 from .results import ResultStore, git_commit
 from .setup import Setup, setup_of
 from .yamlio import where
@@ -292,7 +289,7 @@ def run(
             runner = first.registry.build("runner", exp.runner.plugin, {**exp.runner.options, "workers": n_workers})
             results = runner.map(run_trial, [t.as_dict() for t in todo])
 
-        with _terminate_as_interrupt():
+        with terminate_as_interrupt():
             finished, failed, with_failed_tasks, interrupted = _collect(results, store, on_trial, len(todo))
         runfolder.end(out, finished, len(failed), interrupted)
         warnings = list(store.warnings)
@@ -300,26 +297,6 @@ def run(
     summary = json.loads((out / "summary.json").read_text())
     return RunOutcome(out, len(trials), len(trials) - len(todo), finished, failed, summary, interrupted,
                       with_failed_tasks, warnings)
-
-
-@contextlib.contextmanager
-def _terminate_as_interrupt() -> Iterator[None]:
-    """SIGTERM (``kill PID``, a scheduler stopping the job) ends a run as Ctrl-C does: the
-    trials not started are dropped, the running ones stopped (the runner's finally), what
-    finished is kept. Without it, the default handler ends the parent at once and leaves the
-    runner's worker processes running their trials to the end (seen here)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, interrupt)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def _collect(results: Iterator[dict], store: ResultStore, on_trial, todo: int) -> tuple[int, list[dict], int, bool]:

@@ -1,4 +1,5 @@
-"""Shared fixtures: running the real `aa` command, and fresh virtual environments."""
+"""Shared fixtures: running the real `aa` command, fresh virtual environments, and the
+processes of a process group that are still alive."""
 
 from __future__ import annotations
 
@@ -41,6 +42,21 @@ output: out
 @pytest.fixture
 def aa():
     return run_aa
+
+
+def group_alive(pgid: int) -> list[int]:
+    """Processes still in the process group ``pgid`` (zombies not counted), read from /proc
+    here, not with the code under test."""
+    alive = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[2]) == pgid and fields[0] != "Z":
+                alive.append(int(entry))
+    return alive
 
 
 def make_venv(folder: Path) -> Path:

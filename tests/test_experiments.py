@@ -25,6 +25,7 @@ from aa_framework import pipeline, report
 from aa_framework.config import load_config
 from aa_framework.metrics import anticipation_scores, mean_scores
 from aa_framework.results import ResultStore
+from conftest import group_alive
 from gate import KEY_ENV, Gate, llm_episodes, wait_for
 from llm_server import ScriptedServer
 
@@ -192,9 +193,8 @@ def test_ctrl_c_stops_the_local_runners_workers_cleanly(tmp_path):
     assert "Traceback" not in done.stderr and "InvalidStateError" not in done.stderr, done.stderr[-3000:]
     assert sorted(p.name for p in tmp_path.glob("started-*")) == ["started-0", "started-1"]
     assert not list(tmp_path.glob("work-*"))
-    for pid in (int((tmp_path / f"engine-{i}").read_text()) for i in (0, 1)):
-        state = Path(f"/proc/{pid}/stat")
-        assert not state.exists() or state.read_text().rsplit(")", 1)[1].split()[0] == "Z", f"engine {pid} still runs"
+    for pid in (int((tmp_path / f"engine-{i}").read_text()) for i in (0, 1)):  # each its own group's leader
+        assert group_alive(pid) == [], f"engine {pid} still runs"
 
 
 @pytest.mark.slow

@@ -4,7 +4,6 @@ independently here, every failure status comes from a real case."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
@@ -12,6 +11,7 @@ import pytest
 from aa_framework import BadInput, PlanStatus, PlanStep, PluginError, SoftGoal
 from aa_framework import planning
 from aa_framework.registry import registry
+from conftest import group_alive
 
 PDDL = Path(__file__).parent / "pddl"
 FD_CONFIGS = ["seq-sat-fd-autotune-1", "seq-sat-fd-autotune-2", "seq-sat-lama-2011", "lama-first", "lama-cost-first", "seq-opt-lmcut"]
@@ -29,20 +29,6 @@ def pair(domain: str, problem: str, soft=None):
 
 def planner(name: str, **options):
     return registry().build("planner", name, options)
-
-
-def group_alive(pgid: int) -> list[int]:
-    """Processes still in the process group ``pgid``."""
-    alive = []
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[2]) == pgid and fields[0] != "Z":
-                alive.append(int(entry))
-    return alive
 
 
 def assert_valid(problem, result):

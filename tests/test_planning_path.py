@@ -258,7 +258,7 @@ def test_a_translation_that_overruns_is_killed_from_outside_and_the_worker_survi
     import time
 
     from aa_plugins import fast_downward
-    from test_planners import group_alive
+    from conftest import group_alive
 
     wide_problem(tmp_path)
     start = time.monotonic()
@@ -308,7 +308,7 @@ def test_a_head_start_nobody_takes_is_killed_at_exit(tmp_path):
     """A translation started ahead for other texts is not used (the plugin translates its
     own), and the exit handler kills it with its whole process group."""
     from aa_plugins import fast_downward_worker as worker
-    from test_planners import group_alive
+    from conftest import group_alive
 
     wide = wide_problem(tmp_path)  # its grounding takes minutes
     worker.translate_ahead(wide.domain, wide.problem, 600)

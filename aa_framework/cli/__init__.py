@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import os
-import signal
 import sys
-import threading
 import traceback
 
 import click
 
 from .. import __version__
-from ..errors import AAError
+from ..errors import AAError, terminate_as_interrupt
 
 
 # Each subcommand's module, imported only when that command runs (or help lists it), so
@@ -85,13 +83,9 @@ def main(argv: list[str] | None = None) -> None:
         args.append("--help")
     if debug:
         args.insert(0, "--debug")
-    # SIGTERM (`kill PID`, a scheduler stopping the job) ends every command as Ctrl-C does, so
-    # that what runs unwinds: a planner's process group killed, its temporary folder removed
-    # (with the default action `aa plan` ended at once and its search ran on to its limit)
-    main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _interrupt) if main_thread else None
     try:
-        code = cli.main(args=args, prog_name="aa", standalone_mode=False)
+        with terminate_as_interrupt():  # SIGTERM ends every command as Ctrl-C does
+            code = cli.main(args=args, prog_name="aa", standalone_mode=False)
     except AAError as exc:
         if debug:
             traceback.print_exc()
@@ -116,14 +110,7 @@ def main(argv: list[str] | None = None) -> None:
             traceback.print_exc()
         _error(f"{type(exc).__name__}: {exc} (run with --debug for the traceback)")
         sys.exit(1)
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
     sys.exit(code if isinstance(code, int) else 0)
-
-
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
 
 
 def script() -> None:
