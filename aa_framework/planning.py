@@ -458,7 +458,9 @@ def run_engine(cmd: list[str], cwd: str | Path, time_limit: float, grace: float 
         try:
             _limit(proc.pid, cpu_limit, memory_limit)
             while True:
-                wait = 0.02 if watch or enough else max(0.0, deadline - time.monotonic())
+                # at most half a second at a time: an interrupt raised without a signal (Ray's
+                # cancel of a running task) is seen between waits, not only at the deadline
+                wait = 0.02 if watch or enough else min(0.5, max(0.0, deadline - time.monotonic()))
                 if exited(wait):
                     break
                 now = time.monotonic()

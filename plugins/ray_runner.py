@@ -5,19 +5,26 @@ on one machine, ``ray start --address=HEAD:6379`` on the others); without ``addr
 private Ray is started here with ``num_cpus`` (default: ``workers``) CPUs. ``workers``
 bounds the trials in flight at once. Every node needs aa-framework and the plugins the
 config names installed, and the config's files at the same paths (or a
-``runtime_env``). Results come back as trials finish; Ctrl-C cancels the rest.
+``runtime_env``). Results come back as trials finish; Ctrl-C (or SIGTERM) cancels the rest:
+the running trials are interrupted so that they unwind (their planners killed, their temporary
+folders removed), and those still running ``STOP_GRACE`` seconds later are killed.
 
 Ray is the optional extra ``ray``: ``pip install 'aa-framework[ray]'``.
 """
 
 from __future__ import annotations
 
+import signal
+import threading
 from typing import Any, Callable, Iterable, Iterator
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from aa_framework import BadInput, hookimpl
 from aa_framework.runners import lost_record
+
+
+STOP_GRACE = 10.0  # seconds the interrupted trials get to unwind before they are killed
 
 
 def _apply(fn: Callable[[Any], Any], item: Any) -> Any:
@@ -56,10 +63,18 @@ class RayRunner:
                 kwargs["address"] = o.address
             else:
                 kwargs["num_cpus"] = o.num_cpus or o.workers
+            # Ray's core worker puts a handler of its own on SIGTERM that aborts the process
+            # (seen: `aa run` stopped with SIGTERM ended by SIGABRT, trials left running);
+            # the one the caller had (aa's: SIGTERM as Ctrl-C) is put back
+            main = threading.current_thread() is threading.main_thread()
+            saved = signal.getsignal(signal.SIGTERM) if main else None
             try:
                 ray.init(**kwargs)
             except ConnectionError as exc:
                 raise BadInput(f"cannot reach the Ray cluster at {o.address!r}: {exc}") from None
+            finally:
+                if saved is not None:
+                    signal.signal(signal.SIGTERM, saved)
         return ray
 
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any]) -> Iterator[Any]:
@@ -85,8 +100,12 @@ class RayRunner:
                         result = lost_record(item, exc)
                     yield result
         finally:
-            for ref in running:
-                ray.cancel(ref, force=True)
+            if running:  # stopped: interrupt the running trials, then kill what has not unwound
+                for ref in running:
+                    ray.cancel(ref)
+                _, late = ray.wait(list(running), num_returns=len(running), timeout=STOP_GRACE)
+                for ref in late:
+                    ray.cancel(ref, force=True)
 
 
 @hookimpl

@@ -213,6 +213,58 @@ def test_anticipation_sweep_on_ray(tmp_path):
     check_anticipation_records(records(tmp_path / "out"), reps=3, per_trial=2)
 
 
+STOPPED_RAY_MAP = """
+import os, signal, sys, threading, time
+from pathlib import Path
+from aa_plugins.ray_runner import RayRunner
+
+HERE = os.getcwd()
+
+def hold(i):
+    import tempfile
+    from aa_framework.planning import run_engine
+    Path(f"{{HERE}}/started-{{i}}").touch()
+    with tempfile.TemporaryDirectory(prefix="work-", dir=HERE) as tmp:  # as a planner plugin's
+        run_engine(["sh", "-c", f"echo $$ > {{HERE}}/engine-{{i}}.tmp && mv {{HERE}}/engine-{{i}}.tmp {{HERE}}/engine-{{i}}; "
+                    "exec sleep 600"], tmp, 600)
+
+if __name__ == "__main__":
+    it = RayRunner(RayRunner.Options(workers=2, num_cpus=2)).map(hold, range(4))
+    def interrupt_once_both_run():
+        while len(list(Path(".").glob("engine-*[0-9]"))) < 2:
+            time.sleep(0.1)
+        os.kill(os.getpid(), signal.SIGTERM)
+    threading.Thread(target=interrupt_once_both_run, daemon=True).start()
+    signal.signal(signal.SIGTERM, lambda *a: signal.default_int_handler(*a))  # SIGTERM as Ctrl-C, as aa's is
+    try:
+        list(it)
+    except KeyboardInterrupt:
+        print("interrupted", flush=True)
+"""
+
+
+@pytest.mark.slow
+def test_stopping_the_ray_runner_leaves_no_engine_and_no_folder(tmp_path):
+    """SIGTERM (aa's Ctrl-C) while two Ray workers run a trial each: the driver is not
+    aborted by Ray's own SIGTERM handler (it was, 2026-12-25: exit -6, trials left running),
+    and the stopped trials unwind: their engines killed, their temporary folders removed
+    (a force-cancelled worker left both)."""
+    pytest.importorskip("ray", reason="the ray runner needs the [ray] extra (pip install 'aa-framework[ray]')")
+    (tmp_path / "stopped.py").write_text(STOPPED_RAY_MAP.format())
+    env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
+    done = subprocess.run([sys.executable, "stopped.py"], cwd=tmp_path, capture_output=True, text=True, timeout=300,
+                          env=env)
+    assert done.returncode == 0 and done.stdout.strip() == "interrupted", (done.returncode, done.stderr[-3000:])
+    assert sorted(p.name for p in tmp_path.glob("started-*")) == ["started-0", "started-1"]
+    engines = [int((tmp_path / f"engine-{i}").read_text()) for i in (0, 1)]  # each its own group's leader
+    deadline = time.monotonic() + 60  # Ray ends its workers after the driver: wait for that, not for a time
+    while (list(tmp_path.glob("work-*")) or any(group_alive(pid) for pid in engines)) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not list(tmp_path.glob("work-*"))
+    for pid in engines:
+        assert group_alive(pid) == [], f"engine {pid} still runs"
+
+
 def _free_port() -> int:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
