@@ -258,10 +258,12 @@ class Config(Section):
         """What the overrides left out, for the user (``--set anticipator=oracle`` drops ``model``)."""
         return list(self._notes)
 
-    def where(self, keys: tuple[Any, ...] = ()) -> str | None:
-        """Where the value of ``keys`` came from: the ``--set`` that gave it, else the config
-        file and line."""
-        return blame(self._overrides, keys) or where(self.source, keys)
+    def where(self, keys: tuple[Any, ...] = (), inside: bool = False) -> str | None:
+        """Where the value of ``keys`` came from: the ``--set`` that gave it (with ``inside``,
+        or one of the keys inside it: ``routine.activities=7`` for a bad ``routine``), else the
+        config file and line."""
+        return (blame(self._overrides, keys) or (_blame_inside(self._overrides, keys) if inside else None)
+                or where(self.source, keys))
 
     def base_dir(self) -> Path:
         return Path(self.source).parent if self.source else Path.cwd()
@@ -452,6 +454,9 @@ def validate_config(data: Any, source: str | None = None, overrides: list[str] |
         raise BadInput("a config is a YAML mapping of keys", source)
     data = _normalise(dict(data))
     given = [(tuple(parse_override(t)[0]), t) for t in overrides]
+    if "source" in data:  # a field of the loaded config, not a key of the file
+        raise BadInput("unknown key 'source' (the config's file is where it was read from)",
+                       blame(given, ("source",)) or where(source, ("source",)))
     if (bad := _not_finite(data)) is not None:
         # plugin options too: a limit of .inf or .nan is no limit (and breaks timers)
         value = data

@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import re
 import time
 import traceback
 from dataclasses import asdict, dataclass, field
@@ -81,7 +82,8 @@ def expand(cfg: Config) -> list[Trial]:
             try:
                 trial_cfg = validate_config(data, cfg.source, cfg.overrides)
             except BadInput as exc:
-                raise BadInput(f"experiment cell {cell}: {exc.message}", exc.where) from None
+                raise BadInput(f"experiment cell {experiments.cell_name(cell)}: {exc.message}",
+                               _cell_where(cfg.source, cell, exc.where)) from None
             key = f"{exp.kind}:{trial_cfg.digest()}:{rep}"
             if exp.options:  # kind-specific settings change the results too
                 key += ":" + hashlib.sha256(json.dumps(exp.options, sort_keys=True, default=str).encode()).hexdigest()[:8]
@@ -92,10 +94,24 @@ def expand(cfg: Config) -> list[Trial]:
     return trials
 
 
+def _cell_where(source: str | None, cell: dict, at: str | None) -> str | None:
+    """Where a cell's bad input came from: the sweep's line for a key of the cell, when the
+    error points at that key's place in the file (or at no line: the value is the sweep's),
+    else where the error said."""
+    if source is None:
+        return at
+    for dotted in cell:
+        keys = tuple(dotted.split("."))
+        if at is None or not re.search(r":\d+$", at) or at in {where(source, keys[:i]) for i in range(1, len(keys) + 1)}:
+            return where(source, ("experiment", "sweep", dotted))
+    return at
+
+
 def _cell_error(trial: Trial, exc: AAError) -> BadInput:
     if not trial.cell:
         return exc if isinstance(exc, BadInput) else BadInput(exc.message, exc.where)
-    return BadInput(f"experiment cell {experiments.cell_name(trial.cell)}: {exc.message}", exc.where)
+    return BadInput(f"experiment cell {experiments.cell_name(trial.cell)}: {exc.message}",
+                    _cell_where(trial.source, trial.cell, exc.where))
 
 
 def check(trials: list[Trial]) -> list[BadInput]:
@@ -119,8 +135,9 @@ def check(trials: list[Trial]) -> list[BadInput]:
             for section, make in made:
                 try:
                     make()
-                except BadInput as exc:
-                    raise BadInput(exc.message, exc.where or where(t.source, (section,))) from None
+                except BadInput as exc:  # a --set that gave a key of the section is to blame, else the file
+                    message = exc.message if section == "routine" else f"{section}: {exc.message}"
+                    raise BadInput(message, exc.where or cfg.where((section,), inside=True)) from None
         except AAError as exc:
             problems.append(_cell_error(t, exc))
     return problems

@@ -230,7 +230,7 @@ def validate_options(reg: Registration, options: dict[str, Any], where: str | No
             known = ", ".join(model.model_fields)
             text = f"unknown option {loc!r} for {reg.kind} {reg.name!r} (known: {known})"
         else:
-            text = f"{reg.kind} {reg.name!r} option {loc!r}: {err['msg']}"
+            text = f"{reg.kind} {reg.name!r} option {loc!r}: {err['msg'].removeprefix('Value error, ')}"
         more = len(exc.errors()) - 1
         if more:
             text += f" (and {more} more)"

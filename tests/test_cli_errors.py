@@ -100,6 +100,35 @@ def test_bad_set_override(tmp_path):
     assert "unknown planner 'fast-downwrd'" in line and "did you mean 'fast-downward'?" in line
 
 
+def test_source_is_the_loaders_not_a_key(tmp_path):
+    path = write(tmp_path, GOOD + "source: elsewhere.yaml\n")
+    line = one_error(run_aa("validate", str(path)))
+    assert line.startswith(f"error: {path}:6: unknown key 'source'"), line
+    line = one_error(run_aa("validate", str(write(tmp_path, GOOD)), "--set", "source=x"))
+    assert line.startswith("error: --set source=x: unknown key 'source'"), line
+
+
+def test_a_set_is_blamed_for_the_routine_or_history_it_made_impossible(tmp_path):
+    path = write(tmp_path, GOOD)
+    line = one_error(run_aa("validate", str(path), "--set", "routine.activities=7"))
+    assert line == "error: --set routine.activities=7: a routine needs 1 to 6 activities, not 7"
+    line = one_error(run_aa("validate", str(path), "--set", "history.activities=7"))
+    assert line == "error: --set history.activities=7: history: a routine needs 1 to 6 activities, not 7"
+    line = one_error(run_aa("validate", str(path), "--set", "routine.generator=random"))
+    assert line.startswith("error: --set routine.generator=random: unknown routine generator 'random'"), line
+
+
+def test_a_bad_value_of_a_sweep_is_blamed_on_the_sweeps_line(tmp_path):
+    sweep = "experiment:\n  kind: episodes\n  sweep:\n    anticipator.horizon: [2, 1000]\n"
+    path = write(tmp_path, GOOD + sweep)
+    line = one_error(run_aa("validate", str(path)))
+    assert line.startswith(f"error: {path}:9: experiment cell anticipator.horizon=1000: anticipator.horizon: "), line
+    path = write(tmp_path, GOOD + sweep.replace("anticipator.horizon: [2, 1000]", "planner.config: [bogus-alias]"))
+    line = one_error(run_aa("validate", str(path)))
+    assert line.startswith(f"error: {path}:9: experiment cell planner.config=bogus-alias: planner 'fast-downward' "
+                           "option 'config': unknown Fast Downward alias 'bogus-alias'"), line
+
+
 def test_unknown_command_option():
     out = run_aa("run", "--frobnicate", "x.yaml")
     line = one_error(out)

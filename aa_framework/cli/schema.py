@@ -35,6 +35,7 @@ def config_schema() -> dict:
 
     reg = registry()
     schema = Config.model_json_schema()
+    schema.get("properties", {}).pop("source", None)  # set by the loader, refused in a file
     defs = schema.setdefault("$defs", {})
     for _, (kind, section) in PLUGIN_SECTIONS.items():
         name = section.__name__
