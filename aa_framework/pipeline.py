@@ -102,7 +102,8 @@ def _cell_where(source: str | None, cell: dict, at: str | None) -> str | None:
         return at
     for dotted in cell:
         keys = tuple(dotted.split("."))
-        if at is None or not re.search(r":\d+$", at) or at in {where(source, keys[:i]) for i in range(1, len(keys) + 1)}:
+        spots = {where(source, keys[:i]) for i in range(1, len(keys) + 1)}  # the key's line, or its section's
+        if at is None or not re.search(r":\d+$", at) or at in spots:
             return where(source, ("experiment", "sweep", dotted))
     return at
 
