@@ -142,27 +142,28 @@ def test_local_runner_yields_as_trials_finish():
 
 
 STOPPED_MAP = """
-import os, signal, sys, time
+import os, signal, threading, time
 from pathlib import Path
-sys.path.insert(0, {plugins!r})
-from local_runner import LocalRunner
+from aa_plugins.{module} import {runner}
+
+HERE = os.getcwd()  # a path that a Ray worker, which runs elsewhere, reaches too
 
 def hold(i):
     import tempfile
     from aa_framework.planning import run_engine
-    Path(f"started-{{i}}").touch()
-    with tempfile.TemporaryDirectory(prefix="work-", dir=".") as tmp:  # as a planner plugin's
-        run_engine(["sh", "-c", f"echo $$ > ../engine-{{i}}.tmp && mv ../engine-{{i}}.tmp ../engine-{{i}}; exec sleep 600"],
-                   tmp, 600)
+    Path(f"{{HERE}}/started-{{i}}").touch()
+    with tempfile.TemporaryDirectory(prefix="work-", dir=HERE) as tmp:  # as a planner plugin's
+        run_engine(["sh", "-c", f"echo $$ > {{HERE}}/engine-{{i}}.tmp && mv {{HERE}}/engine-{{i}}.tmp {{HERE}}/engine-{{i}}; "
+                    "exec sleep 600"], tmp, 600)
 
 if __name__ == "__main__":
-    it = LocalRunner(LocalRunner.Options(workers=2)).map(hold, range(6))
+    it = {runner}({runner}.Options({options})).map(hold, range({items}))
     def interrupt_once_both_run():
         while len(list(Path(".").glob("engine-*[0-9]"))) < 2:
             time.sleep(0.1)
-        os.kill(os.getpid(), signal.SIGINT)
-    import threading
+        os.kill(os.getpid(), signal.{signal})
     threading.Thread(target=interrupt_once_both_run, daemon=True).start()
+    signal.signal(signal.SIGTERM, lambda *a: signal.default_int_handler(*a))  # SIGTERM as Ctrl-C, as aa's is
     try:
         list(it)
     except KeyboardInterrupt:
@@ -186,7 +187,8 @@ def test_ctrl_c_stops_the_local_runners_workers_cleanly(tmp_path):
     pool raised InvalidStateError in its manager thread when the waiting futures had been
     cancelled first), and the stopped trials unwound: their engines killed, their temporary
     folders removed (a worker ended by SIGTERM's default action left both, 2026-12-25)."""
-    (tmp_path / "stopped.py").write_text(STOPPED_MAP.format(plugins=str(ROOT / "plugins")))
+    (tmp_path / "stopped.py").write_text(STOPPED_MAP.format(module="local_runner", runner="LocalRunner",
+                                                            options="workers=2", items=6, signal="SIGINT"))
     done = subprocess.run([sys.executable, "stopped.py"], cwd=tmp_path, capture_output=True, text=True, timeout=300,
                           preexec_fn=_as_in_a_terminal)
     assert done.returncode == 0 and done.stdout.strip() == "interrupted", done.stderr[-3000:]
@@ -213,36 +215,6 @@ def test_anticipation_sweep_on_ray(tmp_path):
     check_anticipation_records(records(tmp_path / "out"), reps=3, per_trial=2)
 
 
-STOPPED_RAY_MAP = """
-import os, signal, sys, threading, time
-from pathlib import Path
-from aa_plugins.ray_runner import RayRunner
-
-HERE = os.getcwd()
-
-def hold(i):
-    import tempfile
-    from aa_framework.planning import run_engine
-    Path(f"{{HERE}}/started-{{i}}").touch()
-    with tempfile.TemporaryDirectory(prefix="work-", dir=HERE) as tmp:  # as a planner plugin's
-        run_engine(["sh", "-c", f"echo $$ > {{HERE}}/engine-{{i}}.tmp && mv {{HERE}}/engine-{{i}}.tmp {{HERE}}/engine-{{i}}; "
-                    "exec sleep 600"], tmp, 600)
-
-if __name__ == "__main__":
-    it = RayRunner(RayRunner.Options(workers=2, num_cpus=2)).map(hold, range(4))
-    def interrupt_once_both_run():
-        while len(list(Path(".").glob("engine-*[0-9]"))) < 2:
-            time.sleep(0.1)
-        os.kill(os.getpid(), signal.SIGTERM)
-    threading.Thread(target=interrupt_once_both_run, daemon=True).start()
-    signal.signal(signal.SIGTERM, lambda *a: signal.default_int_handler(*a))  # SIGTERM as Ctrl-C, as aa's is
-    try:
-        list(it)
-    except KeyboardInterrupt:
-        print("interrupted", flush=True)
-"""
-
-
 @pytest.mark.slow
 def test_stopping_the_ray_runner_leaves_no_engine_and_no_folder(tmp_path):
     """SIGTERM (aa's Ctrl-C) while two Ray workers run a trial each: the driver is not
@@ -250,7 +222,8 @@ def test_stopping_the_ray_runner_leaves_no_engine_and_no_folder(tmp_path):
     and the stopped trials unwind: their engines killed, their temporary folders removed
     (a force-cancelled worker left both)."""
     pytest.importorskip("ray", reason="the ray runner needs the [ray] extra (pip install 'aa-framework[ray]')")
-    (tmp_path / "stopped.py").write_text(STOPPED_RAY_MAP.format())
+    (tmp_path / "stopped.py").write_text(STOPPED_MAP.format(module="ray_runner", runner="RayRunner",
+                                                            options="workers=2, num_cpus=2", items=4, signal="SIGTERM"))
     env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
     done = subprocess.run([sys.executable, "stopped.py"], cwd=tmp_path, capture_output=True, text=True, timeout=300,
                           env=env)
