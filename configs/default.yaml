@@ -17,7 +17,7 @@ anticipator:
   plugin: llm
   horizon: 3
   model: local/gemma3     # Gemma 3 270M in process; scored (mode auto): the tasks that can come next ranked by likelihood
-  examples: true          # two example days, after the earlier days (examples_at: end)
+  examples: true          # three example days, after the earlier days (examples_at: end)
   constrain: order        # the candidates: each activity's next task
   fallback: markov        # used, and recorded, when the model's answer is unusable
 

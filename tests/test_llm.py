@@ -317,12 +317,15 @@ def test_provider_configs_build_the_default_pipeline(provider, monkeypatch):
 
 @pytest.mark.parametrize("activities", [1, 2, 3, 6])
 def test_the_worked_examples_of_table_i_never_hold_todays_answer(activities):
-    """The Table I protocol gives each chosen activity's first task; the two worked examples
-    are the same for every experiment, but that an example of today's very activities
-    (whose answer is today's) gives way to the next draw (and with all six activities
-    today there is none)."""
+    """The Table I protocol gives each chosen activity's first task; the worked examples (one
+    per example seed) are the same for every experiment, but that an example of today's very
+    activities (whose answer is today's) gives way to the next draw (and with all six
+    activities today there is none)."""
     from aa_framework.experiments import anticipation_case
     from aa_plugins.llm import worked_examples
+    from aa_plugins.llm.prompts import EXAMPLE_SEEDS
+
+    n = len(EXAMPLE_SEEDS)
 
     lib = registry().build("domain", "household").tasks()
     seen: dict[tuple, int] = {}
@@ -330,15 +333,15 @@ def test_the_worked_examples_of_table_i_never_hold_todays_answer(activities):
         case = anticipation_case(lib, activities, seed)
         req = AnticipationRequest(observed=case["observed"], horizon=len(case["truth"]), tasks=lib, history=[])
         examples = worked_examples(req)
-        assert len(examples) == (0 if activities == 6 else 2)
+        assert len(examples) == (0 if activities == 6 else n)
         assert len({tuple(o) for o, _ in examples}) == len(examples)
         for observed, answer in examples:
             assert sorted(observed) != sorted(case["observed"]) and answer != case["truth"]
             assert len(observed) == activities
             seen[tuple(observed)] = seen.get(tuple(observed), 0) + 1
-    if activities < 6:  # two fixed examples, a third where one of them was today's
-        common = sorted(seen.values())[-2:]
-        assert len(seen) == 3 and min(common) > 250, seen
+    if activities < 6:  # the fixed examples, and others where one of them was today's
+        common = sorted(seen.values())[-n:]
+        assert len(seen) > n and min(common) > 250, seen
 
 
 def test_no_day_on_record_is_an_example_day():

@@ -46,17 +46,17 @@ def test_candidates_are_the_closed_set_or_each_activitys_next_task():
 
 
 def test_the_example_days_come_after_the_earlier_days_unless_asked_before():
-    from aa_plugins.llm.prompts import LLMPrompts, example_days
+    from aa_plugins.llm.prompts import EXAMPLE_SEEDS, LLMPrompts, example_days
 
     req = repeating(2)
     routine = "".join(LIB[t].name + "\n" for t in ROUTINE)
     shown = ["".join(LIB[t].name + "\n" for t in obs + ans) for obs, ans in example_days(req)]
-    assert len(shown) == 2 and routine not in shown
+    assert len(shown) == len(EXAMPLE_SEEDS) == 3 and routine not in shown
     for at, order in [("end", [routine] * 3 + shown), ("start", shown + [routine] * 3)]:
         prefix, today = LLMPrompts(None, {}, examples=True, examples_at=at).scoring(req)
         days = [d.split(":\n", 1)[1] + "\n" for d in prefix.split("\n\n")[1:] if d]
         assert days == order, at
-        assert today == "Day 6:\n" + "".join(LIB[t].name + "\n" for t in ROUTINE[:2])
+        assert today == f"Day {3 + len(shown) + 1}:\n" + "".join(LIB[t].name + "\n" for t in ROUTINE[:2])
 
 
 def test_day_activities_name_each_whole_days_activities_in_its_header_not_todays():

@@ -30,5 +30,5 @@ experiment:
   sweep:
     anticipator:
       - {plugin: llm, model: local/gemma3, examples: false}   # the paper's "without context" (scored: mode auto)
-      - {plugin: llm, model: local/gemma3, examples: true}    # the paper's "with context" (two example days)
+      - {plugin: llm, model: local/gemma3, examples: true}    # the paper's "with context" (three example days)
       - {plugin: markov, routines: 100}                        # first-order chain over 100 sampled days

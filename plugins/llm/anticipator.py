@@ -68,7 +68,7 @@ class LLM:
         temperature: float = Field(0.0, ge=0)
         max_tokens: int | None = Field(None, ge=1, description="Default: enough for `horizon` ids.")
         timeout: float = Field(60.0, gt=0, description="Seconds per call: a deadline (docs/anticipators.md).")
-        examples: bool = Field(False, description="Add worked examples (the paper's 'with context'; two, see example_seeds).")
+        examples: bool = Field(False, description="Add worked examples (the paper's 'with context'; three, see example_seeds).")
         example_seeds: list[int] = Field(
             list(EXAMPLE_SEEDS), min_length=1, max_length=8,
             description="With examples: the routine generator's seeds of the worked example days, one day per "

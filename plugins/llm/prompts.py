@@ -3,7 +3,7 @@
 or single files (``*_template`` options).
 
 Two kinds of prompt are built here. The chat prompt (:meth:`LLMPrompts.messages`) follows
-the paper: the task library as JSON, the earlier days' routines, optionally two worked
+the paper: the task library as JSON, the earlier days' routines, optionally three worked
 examples and the person's words, then today's tasks, then a question (the whole list, or
 one step). The scoring prompt (:meth:`LLMPrompts.scoring`) is plain text for a model to
 continue: the earlier days (and, with ``examples``, example days) as lists of task names,
@@ -22,8 +22,9 @@ from typing import Any
 
 from aa_framework import AnticipationRequest, BadInput, TaskLibrary
 
-# the routine generator's seeds of the two worked example days (the ``example_seeds`` option)
-EXAMPLE_SEEDS = (900_001, 900_002)
+# the routine generator's seeds of the three worked example days (the ``example_seeds`` option;
+# the third since 2026-12-25: docs/anticipators.md, "All pairs, and a third day")
+EXAMPLE_SEEDS = (900_001, 900_002, 900_023)
 
 TEMPLATES = ("system", "user", "example", "examples", "context", "question", "step", "retry",
              "score", "score_day", "score_context")
