@@ -339,9 +339,9 @@ def test_the_worked_examples_of_table_i_never_hold_todays_answer(activities):
             assert sorted(observed) != sorted(case["observed"]) and answer != case["truth"]
             assert len(observed) == activities
             seen[tuple(observed)] = seen.get(tuple(observed), 0) + 1
-    if activities < 6:  # the fixed examples, and others where one of them was today's
+    if activities < 6:  # the fixed examples, and one more where one of them was today's
         common = sorted(seen.values())[-n:]
-        assert len(seen) > n and min(common) > 250, seen
+        assert len(seen) == n + 1 and min(common) > 250, seen
 
 
 def test_no_day_on_record_is_an_example_day():
