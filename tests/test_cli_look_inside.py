@@ -47,6 +47,13 @@ def test_show_tells_one_trial_from_results_jsonl(folder):
         assert f": {p['status']}, cost {p['cost']:.0f}, {p['length']} step(s)" in text
     first = a["plans"][0]
     assert f"plan 1: {' + '.join(first['tasks'])}: {first['status']}, cost {first['cost']:.0f}" in text
+    # a guarded plan: which candidate ran, each one's gain, the tasks one by one, the joint search
+    g = first["guard"]
+    line = next(x for x in text.splitlines() if x.strip().startswith("guard: "))
+    assert line.strip().startswith(f"guard: {g['winner']} ran (gains over the current task alone: ")
+    assert all(f"{name} {gain:.0f}" in line for name, gain in g["gain"].items()) and len(g["gain"]) >= 2
+    assert f"the tasks one by one {g['sequential']['cost']:.0f} s" in line
+    assert f"joint search {g['joint']['status']}" in line
     # the anticipations, with what really came next
     antic = a["anticipations"][0]
     assert f"(true next: {', '.join(antic['true_next'])})" in text

@@ -42,9 +42,30 @@ def _short(items: list[str], limit: int = 12) -> str:
     return ", ".join(items[:limit]) + (f", ... ({len(items)} in all)" if len(items) > limit else "")
 
 
+def guard_line(g: dict) -> str:
+    """A guarded plan's record (``plans[i].guard``, docs/episodes.md, "The guarded joint plan")
+    in one line: which candidate ran, every candidate's expected gain over the current task
+    alone (the saving against the tasks one by one when the anticipation is sure), what the
+    tasks one by one cost, the joint search's outcome, and the tasks left out."""
+    gains = sorted((g.get("gain") or {}).items(), key=lambda kv: -kv[1])
+    parts = [f"guard: {g.get('winner') or 'no plan'} ran"
+             + (f" (gains over the current task alone: {', '.join(f'{k} {v:.0f}' for k, v in gains)} s)" if gains else "")]
+    seq = g.get("sequential") or {}
+    if seq.get("cost") is not None:
+        parts.append(f"the tasks one by one {seq['cost']:.0f} s")
+    joint = g.get("joint") or {}
+    if joint:
+        parts.append(f"joint search {joint.get('status')}" + (f", {joint['cost']:.0f} s" if joint.get("cost") is not None
+                                                             else "") + f", in {_s(joint.get('planning_time'), 2)} s")
+    if g.get("left_out"):
+        parts.append(f"left out (below min_confidence): {', '.join(g['left_out'])}")
+    return "; ".join(parts)
+
+
 def episode_lines(label: str, e: dict, steps: bool = False) -> list[str]:
     """One episode record as text: the headline, then per task its status and times, the
-    anticipation made there and the plans made for it (goals, status, cost)."""
+    anticipation made there and the plans made for it (goals, status, cost; for a guarded
+    plan, :func:`guard_line`)."""
     head = (f"{label}: {e.get('status')}, {e.get('tasks_done')}/{e.get('tasks_total')} tasks, execution time "
             f"{_s(e.get('execution_time'))} s, plan length {_s(e.get('plan_length'))}, planning "
             f"{_s(e.get('planning_time'), 2)} s in {e.get('planner_calls')} planner call(s)")
@@ -77,6 +98,8 @@ def episode_lines(label: str, e: dict, steps: bool = False) -> list[str]:
                          + (f", soft: {', '.join(p['soft'])}" if p.get("soft") else "")
                          + (f", dropped: {', '.join(p['dropped'])}" if p.get("dropped") else "")
                          + (f"; {more}" if more else "") + (f"; {p['message']}" if p.get("message") else ""))
+            if isinstance(p.get("guard"), dict):
+                lines.append(f"         {guard_line(p['guard'])}")
         if steps:
             for s in trace:
                 if s.get("task") == t.get("task") and t.get("start", 0) <= s.get("start", 0) <= t.get("end", t.get("start", 0)):
