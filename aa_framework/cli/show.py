@@ -47,16 +47,16 @@ def guard_line(g: dict) -> str:
     in one line: which candidate ran, every candidate's expected gain over the current task
     alone (the saving against the tasks one by one when the anticipation is sure), what the
     tasks one by one cost, the joint search's outcome, and the tasks left out."""
-    gains = sorted((g.get("gain") or {}).items(), key=lambda kv: -kv[1])
-    parts = [f"guard: {g.get('winner') or 'no plan'} ran"
-             + (f" (gains over the current task alone: {', '.join(f'{k} {v:.0f}' for k, v in gains)} s)" if gains else "")]
+    gains = ", ".join(f"{k} {v:.0f}" for k, v in sorted((g.get("gain") or {}).items(), key=lambda kv: -kv[1]))
+    parts = [f"guard: {g.get('winner') or 'no plan'} ran" + (f" (gains over the current task alone: {gains} s)"
+                                                            if gains else "")]
     seq = g.get("sequential") or {}
     if seq.get("cost") is not None:
         parts.append(f"the tasks one by one {seq['cost']:.0f} s")
     joint = g.get("joint") or {}
     if joint:
-        parts.append(f"joint search {joint.get('status')}" + (f", {joint['cost']:.0f} s" if joint.get("cost") is not None
-                                                             else "") + f", in {_s(joint.get('planning_time'), 2)} s")
+        cost = f", {joint['cost']:.0f} s" if joint.get("cost") is not None else ""
+        parts.append(f"joint search {joint.get('status')}{cost}, in {_s(joint.get('planning_time'), 2)} s")
     if g.get("left_out"):
         parts.append(f"left out (below min_confidence): {', '.join(g['left_out'])}")
     return "; ".join(parts)
