@@ -13,7 +13,7 @@ the state the agent is in:
   where a planner's plans are good; they are planned first, with at most half of what is
   left of the call's budget;
 - ``by_activity`` (``episode.by_activity``, on by default): the tasks with each activity's
-  tasks together (:meth:`Call.activity_groups`), in consecutive groups as above (the
+  tasks together (:func:`activity_groups`), in consecutive groups as above (the
   activities in the order they first come, or with ``episode.activity_orders: every`` in
   every order), and each activity's tasks as one joint group with the activities in every
   order (:meth:`Call.activities_whole`); the cheapest of these, for all the tasks (a day
@@ -75,6 +75,16 @@ def guarded(episode: Any, tid: str, extra: list[str], confidence: list[float]) -
     ``episode`` is the act loop's :class:`aa_framework.episode.Episode`: its state, planner
     calls (``solve``), world and plan records."""
     return Call(episode, tid, extra, confidence).run()
+
+
+def activity_groups(lib: Any, tasks: list[str]) -> list[list[str]]:
+    """``tasks`` by activity (``lib``, the task library, says each task's): one list per
+    activity, in the order the activities first come, each with its tasks in their own order
+    (a task of no activity is a list of its own); the first task's activity first."""
+    groups: dict[str, list[str]] = {}
+    for t in tasks:
+        groups.setdefault(lib.get(t).activity or f"\0{t}", []).append(t)
+    return list(groups.values())
 
 
 class Call:
@@ -155,17 +165,8 @@ class Call:
                     best[j] = (prev[0] + r.cost, after, prev[2] + [g], prev[3] + list(r.steps))
         return best
 
-    def activity_groups(self, tasks: list[str]) -> list[list[str]]:
-        """``tasks`` by activity: one list per activity, in the order the activities first
-        come, each with its tasks in their own order (a task of no activity is a list of its
-        own); the current task's activity first."""
-        groups: dict[str, list[str]] = {}
-        for t in tasks:
-            groups.setdefault(self.e.lib.get(t).activity or f"\0{t}", []).append(t)
-        return list(groups.values())
-
     def activities_whole(self, acts: list[list[str]]) -> list[tuple]:
-        """Each activity's tasks (``acts``, from :meth:`activity_groups`) planned as one joint
+        """Each activity's tasks (``acts``, from :func:`activity_groups`) planned as one joint
         group, the activities one after another in every order (at most
         :data:`MAX_ACTIVITIES` activities; a group's plan from a state is made once): (cost, the
         state it leaves, the group sizes, the steps, the task order) for each order that plans,
@@ -203,7 +204,7 @@ class Call:
         # things, and a day interleaves activities), and each activity's tasks as one group, the
         # activities in every order: candidates for all the tasks only (a prefix of such an
         # order is not a prefix of the tasks)
-        acts = self.activity_groups(tasks)
+        acts = activity_groups(self.e.lib, tasks)
         orders = ([acts] if self.ep.activity_orders == "first" or len(acts) > MAX_ACTIVITIES
                   else list(itertools.permutations(acts)))
         for perm in orders:

@@ -27,6 +27,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from aa_framework.guard import activity_groups
 from aa_framework.model import State
 from aa_framework.registry import registry
 from aa_framework.simulation import World
@@ -111,11 +112,7 @@ class Orders:
 
 def one(prob: dict, width: int, top: int, limit: float) -> dict:
     o, t0 = Orders(limit), time.monotonic()
-    lib = o.domain.tasks()
-    acts: dict[str, list[str]] = {}
-    for t in prob["tasks"]:
-        acts.setdefault(lib.get(t).activity or t, []).append(t)
-    orders = o.beam(prob["facts"], list(acts.values()), width)[:top]
+    orders = o.beam(prob["facts"], activity_groups(o.domain.tasks(), prob["tasks"]), width)[:top]
     found = [x for _, order in orders for x in (o.groups(prob["facts"], order), o.rolling(prob["facts"], order))
              if x is not None]
     return {"problem": prob["label"], "tasks": len(prob["tasks"]), "sequential": prob["sequential"],
